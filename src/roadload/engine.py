@@ -1,0 +1,154 @@
+"""The per-interval engine: a drive cycle and a vehicle -> the paper's table.
+
+Discretisation (the same in the workbook's formulas, see :mod:`columns`):
+
+* row 0 opens the cycle: dt = 0, a = 0, no distance and no work;
+* for i >= 1: dt_i = t_i - t_(i-1), a_i = (v_i - v_(i-1)) / dt_i and
+  dd_i = (v_i + v_(i-1)) / 2 * dt_i (trapezoid);
+* the forces of row i use the speed at its end, v_i (f_r and gamma too);
+* W_r = R_r dd sgn(v_i) (Eq. 12), W_a = R_a dd (Eq. 13), W_g = R_g dd,
+  W_i = m gamma a dd (Eq. 14), W = their sum (Eq. 16);
+* traction work max(W, 0) is what the powertrain supplies and gives the fuel
+  (Eq. 15); recoverable work max(-W, 0) is what braking could harvest
+  (Eq. 19) and gives the hybrid's saving (Eq. 20).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from . import equations as eq
+from .columns import NAMES
+from .cycles import Cycle
+from .parameters import constant_parameters, vehicle_parameters
+from .scenario import Constants, Vehicle
+
+
+def rolling_resistance_coefficient(model: str, speed_kmh, params: dict):
+    """f_r [-] over the cycle for the chosen model (Eq. 3, Eq. 4 or constant)."""
+    if model == "speed_linear":
+        return eq.rolling_resistance_coefficient_speed_linear(speed_kmh)
+    if model == "static_kinetic":
+        return eq.rolling_resistance_coefficient_static_kinetic(
+            speed_kmh, params["mu_s"], params["mu_k"]
+        )
+    if model == "constant":
+        return np.full_like(np.asarray(speed_kmh, dtype=float), params["f_r"])
+    raise ValueError(f"unknown rolling-resistance model {model!r}")
+
+
+def rotating_mass_factor(model: str, speed_kmh, params: dict):
+    """gamma [-] over the cycle for the chosen model (Eq. 8 + 22, Eq. 7 or constant)."""
+    if model == "speed_based":
+        return eq.rotating_mass_factor_speed_based(speed_kmh, params["reference_speed_kmh"])
+    if model == "gear_ratio":
+        return np.full_like(
+            np.asarray(speed_kmh, dtype=float),
+            eq.rotating_mass_factor_gear_ratio(params["overall_ratio"]),
+        )
+    if model == "constant":
+        return np.full_like(np.asarray(speed_kmh, dtype=float), params["gamma"])
+    raise ValueError(f"unknown rotating-mass model {model!r}")
+
+
+def kinematics(time_s: np.ndarray, speed_kmh: np.ndarray) -> dict[str, np.ndarray]:
+    """dt, a, dd and cumulative distance of every row (row 0 opens the cycle)."""
+    speed_m_s = speed_kmh / 3.6
+    dt_s = np.zeros_like(time_s)
+    dt_s[1:] = np.diff(time_s)
+    accel = np.zeros_like(time_s)
+    accel[1:] = np.diff(speed_m_s) / dt_s[1:]
+    dist_m = np.zeros_like(time_s)
+    dist_m[1:] = (speed_m_s[1:] + speed_m_s[:-1]) / 2.0 * dt_s[1:]
+    return {
+        "speed_m_s": speed_m_s,
+        "dt_s": dt_s,
+        "accel_m_s2": accel,
+        "dist_m": dist_m,
+        "distance_km": np.cumsum(dist_m) / 1000.0,
+    }
+
+
+def interval_columns(
+    cycle: Cycle, vehicle: Vehicle, constants: Constants | None = None
+) -> dict[str, np.ndarray]:
+    """The per-interval table as a dict of numpy arrays (see :func:`interval_table`)."""
+    constants = constants or Constants()
+    p = vehicle_parameters(vehicle)
+    c = constant_parameters(constants)
+    g = c["g_m_s2"]
+    m = p["mass_kg"]
+    t, v_kmh, grade = cycle.time_s, cycle.speed_kmh, cycle.grade
+
+    k = kinematics(t, v_kmh)
+    v, a, dd = k["speed_m_s"], k["accel_m_s2"], k["dist_m"]
+    f_r = rolling_resistance_coefficient(vehicle.rolling_resistance.model, v_kmh, p)
+    gamma = rotating_mass_factor(vehicle.rotating_masses.model, v_kmh, p)
+
+    r_r = eq.force_rolling_n(f_r, m, g)
+    r_a = eq.force_aero_n(v, p["drag_coefficient"], p["frontal_area_m2"], c["air_density_kg_m3"])
+    r_g = eq.force_grade_n(m, grade, g)
+    f_i = eq.force_inertia_n(m, gamma, a)
+    w_r = eq.work_rolling_j(r_r, dd, v)
+    w_a = eq.work_aero_j(r_a, dd)
+    w_g = eq.work_grade_j(r_g, dd)
+    w_i = eq.work_inertia_j(f_i, dd)
+    w = eq.work_j(w_r, w_a, w_g, w_i)
+    w_pos = eq.traction_work_j(w)
+    w_rec = eq.recoverable_work_j(w)
+    fuel_args = (
+        p["fuel_density_kg_m3"],
+        p["gcv_mj_kg"],
+        p["engine_efficiency"],
+        p["driveline_efficiency"],
+    )
+    q = eq.fuel_l(w_pos, *fuel_args)
+    q_s = eq.fuel_saved_l(w_rec, *fuel_args, p["recovery_efficiency"])
+
+    cols = {
+        "time_s": t,
+        "speed_kmh": v_kmh,
+        **k,
+        "grade": grade,
+        "f_r": f_r,
+        "gamma": gamma,
+        "force_rolling_n": r_r,
+        "force_aero_n": r_a,
+        "force_grade_n": r_g,
+        "force_inertia_n": f_i,
+        "force_wheel_n": eq.force_wheel_n(r_r, r_a, r_g, f_i, v),
+        "gradeability_required": eq.gradeability_required(grade, gamma, a, g),
+        "work_rolling_j": w_r,
+        "work_aero_j": w_a,
+        "work_grade_j": w_g,
+        "work_inertia_j": w_i,
+        "work_j": w,
+        "traction_work_j": w_pos,
+        "recoverable_work_j": w_rec,
+        "fuel_l": q,
+        "fuel_saved_l": q_s,
+        "work_rolling_cum_j": np.cumsum(w_r),
+        "work_aero_cum_j": np.cumsum(w_a),
+        "work_grade_cum_j": np.cumsum(w_g),
+        "work_inertia_cum_j": np.cumsum(w_i),
+        "traction_work_cum_j": np.cumsum(w_pos),
+        "recoverable_work_cum_j": np.cumsum(w_rec),
+        "fuel_cum_l": np.cumsum(q),
+        "hybrid_fuel_cum_l": np.cumsum(q - q_s),
+    }
+    return {name: np.asarray(cols[name], dtype=float) for name in NAMES}
+
+
+def interval_table(
+    cycle: Cycle, vehicle: Vehicle, constants: Constants | None = None
+) -> pd.DataFrame:
+    """One row per cycle sample with every column of :data:`roadload.columns.COLUMNS`.
+
+    The last column, ``phase``, names the cycle phase each row belongs to.
+    """
+    cols = interval_columns(cycle, vehicle, constants)
+    df = pd.DataFrame(cols, copy=False)
+    names = [ph.name for ph in cycle.phases]
+    df["phase"] = pd.Categorical.from_codes(cycle.phase_index(), categories=names)
+    return df

@@ -1,0 +1,344 @@
+"""The paper's equations, one pure vectorised function per quantity.
+
+Reference: "Backward-Facing Analysis for the Preliminary Estimation of the
+Vehicle Fuel Consumption", Sustainability 2023, 15(6), 5344. Equation numbers
+below are the paper's.
+
+Every function accepts scalars or numpy arrays (broadcasting as numpy does) and
+returns the same; none reads global state. Parameter names carry their units
+(see :mod:`roadload.units`); units are also given in brackets in each
+docstring.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# --------------------------------------------------------------------------
+# Rolling resistance coefficient, Eq. (3) and (4)
+# --------------------------------------------------------------------------
+
+SPEED_LINEAR_BASE = 0.01
+"""Eq. (3): f_r at standstill [-]."""
+SPEED_LINEAR_SPEED_KMH = 160.0
+"""Eq. (3): speed at which f_r doubles [km/h]."""
+MU_S_DEFAULT = 1.2e-2
+"""Eq. (4): static coefficient of rolling resistance [-], paper's value."""
+MU_K_DEFAULT = 8.8e-5
+"""Eq. (4): kinetic coefficient of rolling resistance [s/m], paper's value."""
+
+
+def rolling_resistance_coefficient_speed_linear(speed_kmh):
+    """Rolling resistance coefficient f_r [-], Eq. (3).
+
+    f_r = 0.01 * (1 + V / 160)
+
+    Parameters
+    ----------
+    speed_kmh : speed V [km/h]
+    """
+    return SPEED_LINEAR_BASE * (1.0 + speed_kmh / SPEED_LINEAR_SPEED_KMH)
+
+
+def rolling_resistance_coefficient_static_kinetic(speed_kmh, mu_s=MU_S_DEFAULT, mu_k=MU_K_DEFAULT):
+    """Rolling resistance coefficient f_r [-], Eq. (4).
+
+    f_r = mu_s + mu_k * V / 3.6
+
+    Parameters
+    ----------
+    speed_kmh : speed V [km/h]
+    mu_s : static coefficient [-]
+    mu_k : kinetic coefficient [s/m] (multiplies the speed in m/s)
+    """
+    return mu_s + mu_k * speed_kmh / 3.6
+
+
+# --------------------------------------------------------------------------
+# Rotating masses, Eq. (7), (8), (22), (23)
+# --------------------------------------------------------------------------
+
+GAMMA_SPEED_A = 1.02
+"""Eq. (8): constant term of the denominator [-]."""
+GAMMA_SPEED_B_KMH = 5.22
+"""Eq. (8): speed term of the denominator [km/h]."""
+GAMMA_RATIO_BASE = 1.04
+"""Eq. (7): gamma with no gearing [-]."""
+GAMMA_RATIO_COEFF = 0.0025
+"""Eq. (7): coefficient of the squared overall ratio [-]."""
+REFERENCE_SPEED_KMH_DEFAULT = 20.0
+"""Eq. (22): the paper's reference speed [km/h]."""
+
+
+def rotating_mass_factor_at_speed(speed_kmh):
+    """Rotating-mass factor gamma [-] at a speed, Eq. (8).
+
+    gamma = 1 / (1.02 - 5.22 / V)
+
+    Only meaningful above 5.22 / 1.02 = 5.12 km/h; use
+    :func:`rotating_mass_factor_speed_based` for a drive cycle.
+
+    Parameters
+    ----------
+    speed_kmh : speed V [km/h]
+    """
+    return 1.0 / (GAMMA_SPEED_A - GAMMA_SPEED_B_KMH / speed_kmh)
+
+
+def rotating_mass_factor_speed_based(speed_kmh, reference_speed_kmh=REFERENCE_SPEED_KMH_DEFAULT):
+    """Rotating-mass factor gamma [-] over a cycle, Eq. (8) with Eq. (22).
+
+    gamma = 1 / (1.02 - 5.22 / max(V, V_ref))
+
+    Parameters
+    ----------
+    speed_kmh : speed V [km/h]
+    reference_speed_kmh : V_ref of Eq. (22) [km/h], 20 in the paper
+    """
+    return rotating_mass_factor_at_speed(np.maximum(speed_kmh, reference_speed_kmh))
+
+
+def rotating_mass_factor_gear_ratio(overall_ratio):
+    """Rotating-mass factor gamma [-] from the overall ratio, Eq. (7).
+
+    gamma = 1.04 + 0.0025 * (xi_0 * xi_gb)^2
+
+    Parameters
+    ----------
+    overall_ratio : product of final-drive and gearbox ratios xi_0 * xi_gb [-]
+    """
+    return GAMMA_RATIO_BASE + GAMMA_RATIO_COEFF * overall_ratio**2
+
+
+def overall_ratio_from_rotating_mass_factor(gamma):
+    """Overall ratio xi_0 * xi_gb [-] that gives a rotating-mass factor, Eq. (23).
+
+    xi_0 * xi_gb = sqrt((gamma - 1.04) / 0.0025)
+
+    Parameters
+    ----------
+    gamma : rotating-mass factor [-], at least 1.04
+    """
+    return np.sqrt((gamma - GAMMA_RATIO_BASE) / GAMMA_RATIO_COEFF)
+
+
+# --------------------------------------------------------------------------
+# Road loads, Eq. (1), (2), (5), (6), (9), (10)
+# --------------------------------------------------------------------------
+
+
+def force_rolling_n(rolling_resistance_coefficient, mass_kg, g_m_s2):
+    """Rolling resistance R_r [N], Eq. (2) with the small-angle form of Eq. (6).
+
+    R_r = f_r * m * g * cos(alpha), with cos(alpha) = 1
+
+    Parameters
+    ----------
+    rolling_resistance_coefficient : f_r [-]
+    mass_kg : vehicle mass m [kg]
+    g_m_s2 : gravitational acceleration g [m/s2]
+    """
+    return rolling_resistance_coefficient * mass_kg * g_m_s2
+
+
+def force_aero_n(speed_m_s, drag_coefficient, frontal_area_m2, air_density_kg_m3):
+    """Aerodynamic resistance R_a [N], Eq. (5), in still air.
+
+    R_a = 1/2 * rho_air * C_D * A_f * v^2
+
+    Parameters
+    ----------
+    speed_m_s : speed relative to the air v [m/s]
+    drag_coefficient : C_D [-]
+    frontal_area_m2 : A_f [m2]
+    air_density_kg_m3 : rho_air [kg/m3]
+    """
+    return 0.5 * air_density_kg_m3 * drag_coefficient * frontal_area_m2 * speed_m_s**2
+
+
+def force_grade_n(mass_kg, grade, g_m_s2):
+    """Grade resistance R_g [N], Eq. (6) with sin(alpha) = p.
+
+    R_g = m * g * p
+
+    Parameters
+    ----------
+    mass_kg : vehicle mass m [kg]
+    grade : road grade p as a fraction (0.05 for 5 %) [-]
+    g_m_s2 : gravitational acceleration g [m/s2]
+    """
+    return mass_kg * g_m_s2 * grade
+
+
+def force_inertia_n(mass_kg, gamma, accel_m_s2):
+    """Inertia force [N], the last term of Eq. (1).
+
+    F_i = W / g * gamma * a = m * gamma * a
+
+    Parameters
+    ----------
+    mass_kg : vehicle mass m [kg]
+    gamma : rotating-mass factor [-]
+    accel_m_s2 : acceleration a [m/s2]
+    """
+    return mass_kg * gamma * accel_m_s2
+
+
+def force_wheel_n(force_rolling_n, force_aero_n, force_grade_n, force_inertia_n, speed_m_s):
+    """Longitudinal wheel force F_W,X [N], Eq. (1) / (9).
+
+    F_W,X = R_r * sgn(v) + R_a + R_g + m * gamma * a
+
+    The rolling term is multiplied by sgn(v) as in Eq. (12): a car at rest
+    has no rolling resistance.
+    """
+    return force_rolling_n * np.sign(speed_m_s) + force_aero_n + force_grade_n + force_inertia_n
+
+
+def gradeability_required(grade, gamma, accel_m_s2, g_m_s2):
+    """Gradeability G [-] the interval requires, from Eq. (10).
+
+    G = p + gamma / g * a
+
+    Parameters
+    ----------
+    grade : road grade p [-]
+    gamma : rotating-mass factor [-]
+    accel_m_s2 : acceleration a [m/s2]
+    g_m_s2 : gravitational acceleration g [m/s2]
+    """
+    return grade + gamma / g_m_s2 * accel_m_s2
+
+
+# --------------------------------------------------------------------------
+# Work over an interval, Eq. (12)-(14), (16), (19)
+# --------------------------------------------------------------------------
+
+
+def work_rolling_j(force_rolling_n, dist_m, speed_m_s):
+    """Work of the rolling resistance W_r [J] over an interval, Eq. (12).
+
+    W_r,i = R_r,i * delta_d * sgn(v_i)
+    """
+    return force_rolling_n * dist_m * np.sign(speed_m_s)
+
+
+def work_aero_j(force_aero_n, dist_m):
+    """Work of the aerodynamic resistance W_a [J] over an interval, Eq. (13).
+
+    W_a,i = R_a,i * delta_d
+    """
+    return force_aero_n * dist_m
+
+
+def work_grade_j(force_grade_n, dist_m):
+    """Work of the grade resistance W_g [J] over an interval (Eq. 6 times distance).
+
+    W_g,i = R_g,i * delta_d
+    """
+    return force_grade_n * dist_m
+
+
+def work_inertia_j(force_inertia_n, dist_m):
+    """Work of the inertia force W_i [J] over an interval, Eq. (14).
+
+    W_i,i = m * gamma * a * delta_d
+    """
+    return force_inertia_n * dist_m
+
+
+def work_j(work_rolling_j, work_aero_j, work_grade_j, work_inertia_j):
+    """Total work at the wheel W [J] over an interval, Eq. (16) (with grade).
+
+    W_i = W_r + W_a + W_g + W_i
+    """
+    return work_rolling_j + work_aero_j + work_grade_j + work_inertia_j
+
+
+def traction_work_j(work_j):
+    """Work the powertrain must supply [J]: the positive part of Eq. (16).
+
+    max(W, 0)
+    """
+    return np.maximum(work_j, 0.0)
+
+
+def recoverable_work_j(work_j):
+    """Work braking could harvest [J], Eq. (19).
+
+    W_i,s = -(W_i + W_r + W_a + W_g) where that is positive: max(-W, 0).
+    """
+    return np.maximum(-work_j, 0.0)
+
+
+# --------------------------------------------------------------------------
+# Fuel, Eq. (15), (17), (18), (20)
+# --------------------------------------------------------------------------
+
+
+def fuel_per_work_l_mj(fuel_density_kg_m3, gcv_mj_kg, engine_efficiency, driveline_efficiency):
+    """Fuel burnt per unit of wheel work [L/MJ], the factor of Eq. (15).
+
+    1000 / (rho_fuel * GCV * eta_ICE * eta_DL)
+    """
+    return 1000.0 / (fuel_density_kg_m3 * gcv_mj_kg * engine_efficiency * driveline_efficiency)
+
+
+def fuel_l(traction_work_j, fuel_density_kg_m3, gcv_mj_kg, engine_efficiency, driveline_efficiency):
+    """Fuel volume Q [L] burnt to supply a work, Eq. (15).
+
+    Q_i = W_i [MJ] * 1000 / (rho_fuel * GCV * eta_ICE * eta_DL)
+
+    Parameters
+    ----------
+    traction_work_j : work supplied at the wheel [J]
+    fuel_density_kg_m3 : rho_fuel [kg/m3]
+    gcv_mj_kg : gross calorific value [MJ/kg]
+    engine_efficiency : eta_ICE [-]
+    driveline_efficiency : eta_DL [-]
+    """
+    factor = fuel_per_work_l_mj(
+        fuel_density_kg_m3, gcv_mj_kg, engine_efficiency, driveline_efficiency
+    )
+    return traction_work_j / 1.0e6 * factor
+
+
+def fuel_saved_l(
+    recoverable_work_j,
+    fuel_density_kg_m3,
+    gcv_mj_kg,
+    engine_efficiency,
+    driveline_efficiency,
+    recovery_efficiency,
+):
+    """Fuel volume Q_s [L] a mild hybrid saves by reusing braking work, Eq. (20).
+
+    Q_i,s = W_i,s [MJ] * 1000 / (rho_fuel * GCV * eta_ICE * eta_DL) * eta_ME * eta_DL
+
+    Parameters
+    ----------
+    recoverable_work_j : recoverable work, Eq. (19) [J]
+    recovery_efficiency : eta_ME, energy conversion efficiency [-]
+    (others as :func:`fuel_l`)
+    """
+    burnt = fuel_l(
+        recoverable_work_j, fuel_density_kg_m3, gcv_mj_kg, engine_efficiency, driveline_efficiency
+    )
+    return burnt * recovery_efficiency * driveline_efficiency
+
+
+def fuel_consumption_l_100km(fuel_l, distance_km):
+    """Fuel consumption Q [L/100 km] over a distance, Eq. (17).
+
+    Q_l/100km = Q * 100 / d_cycle
+    """
+    return fuel_l * 100.0 / distance_km
+
+
+def difference_pct(reference_value, estimated_value):
+    """Relative difference diff [%] of an estimate from a reference, Eq. (18).
+
+    diff = (Q_s - Q_a) / Q_s * 100, Q_s the reference (forward-facing model
+    or test), Q_a the estimate; negative when the estimate is higher.
+    """
+    return (reference_value - estimated_value) / reference_value * 100.0

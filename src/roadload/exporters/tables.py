@@ -1,0 +1,55 @@
+"""CSV and JSON tables: the per-interval tables and the summaries."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from ..output import atomic_write_text, safe_name
+from ..run import ScenarioResult
+
+
+def _csv(df: pd.DataFrame) -> str:
+    # repr-precision floats (round-trip exact), empty cells for missing values
+    return df.to_csv(index=False, lineterminator="\n")
+
+
+def _clean(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _records(df: pd.DataFrame) -> list[dict]:
+    return [{k: _clean(v) for k, v in row.items()} for row in df.to_dict(orient="records")]
+
+
+def table_path(folder: Path, vehicle_id: str, cycle_name: str) -> Path:
+    return folder / safe_name(vehicle_id) / f"{safe_name(cycle_name)}.csv"
+
+
+def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Path]:
+    """summary.csv, summary_phases.csv, summary.json and <vehicle>/<cycle>.csv."""
+    written = []
+    for (vehicle_id, cycle_name), table in result.tables.items():
+        path = table_path(folder, vehicle_id, cycle_name)
+        atomic_write_text(path, _csv(table))
+        written.append(path)
+    for name, df in (("summary.csv", result.summary), ("summary_phases.csv", result.phases)):
+        atomic_write_text(folder / name, _csv(df))
+        written.append(folder / name)
+    doc = {
+        "scenario": result.scenario.id,
+        "title": result.scenario.title,
+        "tool": {"name": "roadload", "version": context["version"]},
+        "inputs": context["inputs"],
+        "summary": _records(result.summary),
+        "phases": _records(result.phases),
+    }
+    path = folder / "summary.json"
+    atomic_write_text(path, json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
+    written.append(path)
+    return written

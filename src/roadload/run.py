@@ -1,0 +1,55 @@
+"""Run a scenario: every vehicle on every cycle, with summaries."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pandas as pd
+
+from .engine import interval_table
+from .scenario import Scenario
+from .summary import (
+    PHASE_COLUMNS,
+    REFERENCE_COLUMNS,
+    SUMMARY_COLUMNS,
+    phase_totals,
+    reference_figures,
+    totals,
+)
+
+
+@dataclass
+class ScenarioResult:
+    """What a run produces; exporters write it, nothing here touches files."""
+
+    scenario: Scenario
+    tables: dict[tuple[str, str], pd.DataFrame]
+    """Per-interval table by (vehicle id, cycle name)."""
+    summary: pd.DataFrame
+    """One row per vehicle and cycle (:data:`SUMMARY_COLUMNS` + references)."""
+    phases: pd.DataFrame
+    """One row per vehicle, cycle and phase (:data:`PHASE_COLUMNS`)."""
+
+    def table(self, vehicle_id: str, cycle_name: str) -> pd.DataFrame:
+        return self.tables[(vehicle_id, cycle_name)]
+
+
+def run_scenario(scenario: Scenario) -> ScenarioResult:
+    """Compute the per-interval table and the summaries of every vehicle x cycle."""
+    tables = {}
+    summary_rows, phase_rows = [], []
+    for vehicle in scenario.vehicles:
+        for cycle in scenario.cycles:
+            table = interval_table(cycle, vehicle, scenario.constants)
+            tables[(vehicle.id, cycle.name)] = table
+            head = {"scenario": scenario.id, "vehicle": vehicle.id, "cycle": cycle.name}
+            figures = totals(table)
+            ref = reference_figures(figures, scenario.reference(vehicle.id, cycle.name))
+            summary_rows.append({**head, **figures, **ref})
+            for row in phase_totals(table, cycle.phases):
+                phase_rows.append({**head, **row})
+    summary = pd.DataFrame(summary_rows, columns=[*SUMMARY_COLUMNS, *REFERENCE_COLUMNS])
+    if not any(scenario.references):
+        summary = summary[list(SUMMARY_COLUMNS)]
+    phases = pd.DataFrame(phase_rows, columns=list(PHASE_COLUMNS))
+    return ScenarioResult(scenario, tables, summary, phases)

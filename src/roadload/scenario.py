@@ -1,0 +1,537 @@
+"""Scenario files: YAML -> validated, resolved :class:`Scenario`.
+
+Reading goes in three steps, each of which reports problems with the file
+name, the path of the field, the bad value and what is allowed:
+
+1. YAML is parsed with a safe loader that refuses duplicate keys
+   (:mod:`roadload.yamlio`);
+2. ``inherits:`` between vehicles is resolved on the raw mappings (a child
+   takes every top-level field of its parent, then its own; nested mappings
+   such as ``rolling_resistance`` are replaced whole, not merged);
+3. pydantic models check types, ranges and unknown keys; cycles are loaded
+   (built-in names or files relative to the scenario file).
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from . import cycles as cyc
+from . import equations as eq
+from .errors import CycleError, InputFileError, ScenarioError
+from .fuels import BUILTIN_FUELS
+from .yamlio import load_yaml_file, load_yaml_text
+
+Efficiency = Annotated[float, Field(gt=0, le=1)]
+Positive = Annotated[float, Field(gt=0)]
+NonNegative = Annotated[float, Field(ge=0)]
+Id = Annotated[str, Field(min_length=1, max_length=80)]
+
+
+class _Strict(BaseModel):
+    """Refuses unknown keys with a did-you-mean, forbids coercion surprises."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _unknown_keys(cls, data: Any):
+        if isinstance(data, dict):
+            allowed = list(cls.model_fields)
+            for key in data:
+                if key not in allowed:
+                    close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
+                    hint = f"did you mean '{close[0]}'? " if close else ""
+                    raise PydanticCustomError(
+                        "unknown_key",
+                        "unknown key {key}: {hint}allowed keys are {allowed}",
+                        {"key": repr(key), "hint": hint, "allowed": ", ".join(allowed)},
+                    )
+        return data
+
+
+# -- rolling resistance -----------------------------------------------------
+
+
+class SpeedLinearRolling(_Strict):
+    """Eq. (3): f_r = 0.01 (1 + V/160)."""
+
+    model: Literal["speed_linear"] = "speed_linear"
+
+
+class StaticKineticRolling(_Strict):
+    """Eq. (4): f_r = mu_s + mu_k V/3.6."""
+
+    model: Literal["static_kinetic"]
+    mu_s: NonNegative = eq.MU_S_DEFAULT
+    mu_k: NonNegative = eq.MU_K_DEFAULT
+
+
+class ConstantRolling(_Strict):
+    """A constant f_r."""
+
+    model: Literal["constant"]
+    f_r: Annotated[float, Field(ge=0, lt=1)]
+
+
+RollingResistance = Annotated[
+    SpeedLinearRolling | StaticKineticRolling | ConstantRolling, Field(discriminator="model")
+]
+
+# -- rotating masses --------------------------------------------------------
+
+_GAMMA_POLE_KMH = eq.GAMMA_SPEED_B_KMH / eq.GAMMA_SPEED_A  # Eq. (8) diverges at 5.118 km/h
+
+
+class SpeedBasedGamma(_Strict):
+    """Eq. (8) with the reference speed of Eq. (22)."""
+
+    model: Literal["speed_based"] = "speed_based"
+    reference_speed_kmh: Annotated[float, Field(gt=_GAMMA_POLE_KMH)] = (
+        eq.REFERENCE_SPEED_KMH_DEFAULT
+    )
+
+
+class GearRatioGamma(_Strict):
+    """Eq. (7) from the overall ratio xi_0 * xi_gb."""
+
+    model: Literal["gear_ratio"]
+    overall_ratio: Positive
+
+
+class ConstantGamma(_Strict):
+    """A constant gamma."""
+
+    model: Literal["constant"]
+    gamma: Annotated[float, Field(ge=1)]
+
+
+RotatingMasses = Annotated[
+    SpeedBasedGamma | GearRatioGamma | ConstantGamma, Field(discriminator="model")
+]
+
+# -- fuel, constants, vehicles ---------------------------------------------
+
+
+class FuelSpec(_Strict):
+    name: str = "custom"
+    density_kg_m3: Positive
+    gcv_mj_kg: Positive
+    source: str = "given in the scenario"
+
+
+class Constants(_Strict):
+    g_m_s2: Positive = 9.81
+    air_density_kg_m3: Positive = 1.225
+
+
+class Vehicle(_Strict):
+    id: Id
+    name: str = ""
+    mass_kg: Positive
+    drag_coefficient: Positive
+    frontal_area_m2: Positive
+    rolling_resistance: RollingResistance = SpeedLinearRolling()
+    rotating_masses: RotatingMasses = SpeedBasedGamma()
+    engine_efficiency: Efficiency
+    driveline_efficiency: Efficiency
+    recovery_efficiency: Efficiency
+    fuel: FuelSpec
+
+    @field_validator("fuel", mode="before")
+    @classmethod
+    def _builtin_fuel(cls, value):
+        if isinstance(value, str):
+            fuel = BUILTIN_FUELS.get(value) or {k.lower(): f for k, f in BUILTIN_FUELS.items()}.get(
+                value.lower()
+            )
+            if fuel is None:
+                raise PydanticCustomError(
+                    "unknown_fuel",
+                    "unknown fuel {value}; built-in fuels are {known}, or give "
+                    "{{density_kg_m3: ..., gcv_mj_kg: ...}}",
+                    {"value": repr(value), "known": ", ".join(BUILTIN_FUELS)},
+                )
+            return FuelSpec(
+                name=fuel.name,
+                density_kg_m3=fuel.density_kg_m3,
+                gcv_mj_kg=fuel.gcv_mj_kg,
+                source=fuel.source,
+            )
+        return value
+
+    @model_validator(mode="after")
+    def _default_name(self):
+        if not self.name:
+            object.__setattr__(self, "name", self.id)
+        return self
+
+
+class PhaseSpec(_Strict):
+    name: Id
+    start_s: float
+    end_s: float
+
+
+class CycleSpec(_Strict):
+    """A cycle given as a mapping: a file, inline breakpoints, or a built-in name."""
+
+    name: Id | None = None
+    file: str | None = None
+    sheet: str | None = None
+    breakpoints: bool | list[tuple[float, float]] = False
+    speed_unit: Literal["kmh", "m_s", "mph"] = "kmh"
+    step_s: Positive = 1.0
+    phases: list[PhaseSpec] = []
+    title: str = ""
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        inline = isinstance(self.breakpoints, list)
+        if inline and self.file:
+            raise ValueError("give either 'file' or a list of 'breakpoints', not both")
+        if not inline and not self.file:
+            raise ValueError("needs 'file' (a CSV or .xlsx path) or 'breakpoints' [[t_s, v], ...]")
+        if inline and not self.name:
+            raise ValueError("a cycle given by inline breakpoints needs a 'name'")
+        return self
+
+
+class Reference(_Strict):
+    vehicle: Id
+    cycle: Id
+    fuel_l_100km: Positive | None = None
+    hybrid_fuel_l_100km: Positive | None = None
+    source: str = ""
+
+    @model_validator(mode="after")
+    def _some_value(self):
+        if self.fuel_l_100km is None and self.hybrid_fuel_l_100km is None:
+            raise ValueError("give fuel_l_100km, hybrid_fuel_l_100km or both")
+        return self
+
+
+class ScenarioFile(_Strict):
+    """The scenario file as written (vehicles already resolved for ``inherits``)."""
+
+    scenario: Id
+    title: str = ""
+    description: str = ""
+    cycles: Annotated[list[str | CycleSpec], Field(min_length=1)]
+    constants: Constants = Constants()
+    vehicles: Annotated[list[Vehicle], Field(min_length=1)]
+    references: list[Reference] = []
+
+
+# --------------------------------------------------------------------------
+# The resolved scenario
+# --------------------------------------------------------------------------
+
+
+class Scenario:
+    """A validated scenario with its cycles loaded; what the engine runs."""
+
+    def __init__(
+        self,
+        spec: ScenarioFile,
+        cycles: list[cyc.Cycle],
+        path: Path | None,
+        text: str,
+    ):
+        self.spec = spec
+        self.id = spec.scenario
+        self.title = spec.title or spec.scenario
+        self.vehicles: list[Vehicle] = list(spec.vehicles)
+        self.cycles = cycles
+        self.constants = spec.constants
+        self.references = list(spec.references)
+        self.path = path
+        self.text = text
+
+    @property
+    def input_files(self) -> list[Path]:
+        """The scenario file and every user cycle file it read (not built-ins)."""
+        files = [self.path] if self.path else []
+        for c in self.cycles:
+            if not c.builtin:
+                files.extend(c.input_files)
+        return list(dict.fromkeys(files))
+
+    def vehicle(self, vehicle_id: str) -> Vehicle:
+        for v in self.vehicles:
+            if v.id == vehicle_id:
+                return v
+        raise KeyError(vehicle_id)
+
+    def reference(self, vehicle_id: str, cycle_name: str) -> Reference | None:
+        for r in self.references:
+            if r.vehicle == vehicle_id and _cycle_key(r.cycle) == cycle_name:
+                return r
+        return None
+
+    def __repr__(self):
+        return f"Scenario({self.id!r}, vehicles={len(self.vehicles)}, cycles={len(self.cycles)})"
+
+
+def sha256_of(path: Path) -> str:
+    h = hashlib.sha256()
+    with Path(path).open("rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 16), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _cycle_key(name: str) -> str:
+    return cyc.canonical_name(name) or name
+
+
+# --------------------------------------------------------------------------
+# Loading
+# --------------------------------------------------------------------------
+
+
+def _loc(parts: Sequence) -> str:
+    out = ""
+    for p in parts:
+        if isinstance(p, int):
+            out += f"[{p}]"
+        else:
+            out += ("." if out else "") + str(p)
+    return out
+
+
+_UNION_TAGS = {
+    "rolling_resistance": {"speed_linear", "static_kinetic", "constant"},
+    "rotating_masses": {"speed_based", "gear_ratio", "constant"},
+}
+
+
+def _pydantic_problems(err: ValidationError) -> list[tuple[str | None, str]]:
+    problems = []
+    for e in err.errors():
+        loc = list(e["loc"])
+        clean = []
+        for k, part in enumerate(loc):
+            prev = loc[k - 1] if k else None
+            if isinstance(prev, str) and part in _UNION_TAGS.get(prev, ()):
+                continue  # pydantic puts the union member's tag in the path
+            if part in ("str", "CycleSpec", "function-after[_one_source(), CycleSpec]"):
+                continue
+            clean.append(part)
+        msg = e["msg"]
+        if e["type"] == "unknown_key":
+            clean.append(e["ctx"]["key"].strip("'\""))
+            msg = msg.replace(f"unknown key {e['ctx']['key']}: ", "unknown key: ")
+        elif e["type"] == "union_tag_invalid":
+            msg = f"unknown model {e['input'].get('model')!r}; allowed: {e['ctx']['expected_tags']}"
+        elif e["type"] == "union_tag_not_found":
+            tags = sorted(_UNION_TAGS.get(str(clean[-1]), []))
+            msg = f"needs a 'model' key, one of {', '.join(tags)}"
+        elif e["type"] not in ("unknown_fuel", "missing", "value_error"):
+            msg = f"{msg[0].lower()}{msg[1:]} (got {e['input']!r})"
+        elif e["type"] == "value_error":
+            msg = msg.removeprefix("Value error, ")
+        elif e["type"] == "missing":
+            msg = "required field is missing"
+        problems.append((_loc(clean) or None, msg))
+    # a union over str/CycleSpec reports each alternative: keep one per place
+    return list(dict.fromkeys(problems))
+
+
+def _resolve_inheritance(raw_vehicles: list, path: Path | None) -> list:
+    problems: list[tuple[str, str]] = []
+    by_id: dict[str, tuple[int, dict]] = {}
+    for i, v in enumerate(raw_vehicles):
+        if not isinstance(v, dict):
+            problems.append((f"vehicles[{i}]", f"must be a mapping, got {v!r}"))
+            continue
+        vid = v.get("id")
+        if isinstance(vid, str):
+            if vid in by_id:
+                problems.append((f"vehicles[{i}].id", f"duplicate vehicle id {vid!r}"))
+            by_id[vid] = (i, v)
+    if problems:
+        raise ScenarioError(path, problems)
+
+    resolved: dict[int, dict] = {}
+
+    def resolve(i: int, v: dict, chain: tuple[str, ...]) -> dict:
+        if i in resolved:
+            return resolved[i]
+        parent_id = v.get("inherits")
+        if parent_id is None:
+            out = dict(v)
+        else:
+            if not isinstance(parent_id, str) or parent_id not in by_id:
+                known = ", ".join(k for k in by_id if k != v.get("id")) or "none"
+                raise ScenarioError(
+                    path,
+                    [
+                        (
+                            f"vehicles[{i}].inherits",
+                            f"unknown vehicle {parent_id!r}; vehicles in this file: {known}",
+                        )
+                    ],
+                )
+            if parent_id in chain:
+                raise ScenarioError(
+                    path,
+                    [
+                        (
+                            f"vehicles[{i}].inherits",
+                            "inheritance loops: " + " -> ".join((*chain, parent_id)),
+                        )
+                    ],
+                )
+            pi, pv = by_id[parent_id]
+            parent = resolve(pi, pv, (*chain, parent_id))
+            out = {
+                **{k: val for k, val in parent.items() if k != "name"},
+                **{k: val for k, val in v.items() if k != "inherits"},
+            }
+        resolved[i] = out
+        return out
+
+    return [resolve(i, v, (str(v.get("id")),)) for i, v in enumerate(raw_vehicles)]
+
+
+def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
+    where = f"cycles[{index}]"
+    try:
+        if isinstance(entry, str):
+            if cyc.canonical_name(entry):
+                return cyc.load_builtin(entry)
+            candidate = (base / entry) if not Path(entry).is_absolute() else Path(entry)
+            if candidate.suffix.lower() in (".csv", ".xlsx", ".xlsm"):
+                if not candidate.is_file():
+                    raise CycleError(candidate, None, "file not found")
+                return cyc.read_cycle_file(candidate)
+            close = difflib.get_close_matches(
+                entry.lower(), cyc.builtin_names() + list(cyc.aliases()), n=1
+            )
+            hint = f"did you mean '{close[0]}'? " if close else ""
+            raise ScenarioError(
+                path,
+                [
+                    (
+                        where,
+                        f"unknown cycle {entry!r}: {hint}built-in cycles are "
+                        f"{', '.join(cyc.builtin_names())} (aliases "
+                        f"{', '.join(sorted(cyc.aliases()))}); a file needs a .csv or .xlsx "
+                        "name relative to the scenario file",
+                    )
+                ],
+            )
+        phases = [cyc.Phase(p.name, p.start_s, p.end_s) for p in entry.phases]
+        meta = {"title": entry.title} if entry.title else {}
+        if isinstance(entry.breakpoints, list):
+            from .units import SPEED_UNITS_TO_KMH
+
+            ts = [b[0] for b in entry.breakpoints]
+            vs = SPEED_UNITS_TO_KMH[entry.speed_unit](
+                np.asarray([b[1] for b in entry.breakpoints], dtype=float)
+            )
+            return cyc.cycle_from_breakpoints(
+                entry.name, ts, vs, step_s=entry.step_s, phases=phases, path=None, **meta
+            )
+        file = base / entry.file
+        if not file.is_file():
+            raise CycleError(file, None, "file not found")
+        return cyc.read_cycle_file(
+            file,
+            name=entry.name,
+            phases=phases,
+            sheet=entry.sheet,
+            breakpoints=bool(entry.breakpoints),
+            step_s=entry.step_s,
+            **meta,
+        )
+    except ScenarioError:
+        raise
+    except InputFileError as exc:
+        raise ScenarioError(path, [(where, str(exc))]) from None
+
+
+def parse_scenario(text: str, path: str | Path | None = None) -> Scenario:
+    """Validate scenario YAML text; cycle files are relative to ``path``'s folder."""
+    path = Path(path) if path is not None else None
+    base = path.parent if path is not None else Path.cwd()
+    try:
+        raw = load_yaml_text(text, path)
+    except InputFileError as exc:
+        raise ScenarioError(path, [(exc.where, exc.message)]) from None
+    if not isinstance(raw, dict):
+        raise ScenarioError(path, [(None, "a scenario file must be a YAML mapping")])
+    if isinstance(raw.get("vehicles"), list):
+        raw = {**raw, "vehicles": _resolve_inheritance(raw["vehicles"], path)}
+    try:
+        spec = ScenarioFile.model_validate(raw)
+    except ValidationError as err:
+        raise ScenarioError(path, _pydantic_problems(err)) from None
+
+    loaded = [_load_cycle(entry, i, base, path) for i, entry in enumerate(spec.cycles)]
+    problems = []
+    names = [c.name for c in loaded]
+    for i, n in enumerate(names):
+        if n in names[:i]:
+            problems.append((f"cycles[{i}]", f"cycle {n!r} is listed twice"))
+    vids = {v.id for v in spec.vehicles}
+    for i, r in enumerate(spec.references):
+        if r.vehicle not in vids:
+            problems.append(
+                (
+                    f"references[{i}].vehicle",
+                    f"unknown vehicle {r.vehicle!r}; vehicles: {', '.join(sorted(vids))}",
+                )
+            )
+        if _cycle_key(r.cycle) not in names:
+            problems.append(
+                (
+                    f"references[{i}].cycle",
+                    f"cycle {r.cycle!r} is not in this scenario's cycles: {', '.join(names)}",
+                )
+            )
+    if problems:
+        raise ScenarioError(path, problems)
+    return Scenario(spec, loaded, path, text)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file (see the module docstring)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(path, [(None, "file not found")]) from None
+    except (UnicodeDecodeError, OSError) as exc:
+        raise ScenarioError(path, [(None, f"cannot be read: {exc}")]) from None
+    return parse_scenario(text, path)
+
+
+__all__ = [
+    "Constants",
+    "FuelSpec",
+    "Reference",
+    "Scenario",
+    "ScenarioFile",
+    "Vehicle",
+    "load_scenario",
+    "load_yaml_file",
+    "parse_scenario",
+    "sha256_of",
+]

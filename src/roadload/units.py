@@ -1,0 +1,55 @@
+"""Unit conversions and the unit-suffix grammar used everywhere in roadload.
+
+Every quantity carries its unit as a suffix of its name, the same way in Python
+names, DataFrame columns, YAML keys and CSV headers:
+
+==============  =====================  ==============  ======================
+suffix          unit                   suffix          unit
+==============  =====================  ==============  ======================
+``_s``          second                 ``_n``          newton
+``_m``          metre                  ``_j``          joule
+``_km``         kilometre              ``_mj``         megajoule
+``_m_s``        metre per second       ``_l``          litre
+``_kmh``        kilometre per hour     ``_l_100km``    litre per 100 km
+``_mph``        mile per hour          ``_kg_m3``      kilogram per m^3
+``_m_s2``       metre per second^2     ``_mj_kg``      megajoule per kg
+``_kg``         kilogram               ``_pct``        percent
+``_m2``         square metre           (none)          dimensionless
+==============  =====================  ==============  ======================
+"""
+
+from __future__ import annotations
+
+KMH_PER_M_S = 3.6
+"""km/h in one m/s (exact)."""
+
+KM_PER_MILE = 1.609344
+"""Kilometres in one international mile (exact)."""
+
+J_PER_MJ = 1.0e6
+
+N_PER_LBF = 4.4482216152605
+"""Newtons in one pound-force (exact: 0.45359237 kg x 9.80665 m/s2)."""
+
+
+def speed_m_s_from_kmh(speed_kmh):
+    """Speed [m/s] from speed [km/h]."""
+    return speed_kmh / KMH_PER_M_S
+
+
+def speed_kmh_from_m_s(speed_m_s):
+    """Speed [km/h] from speed [m/s]."""
+    return speed_m_s * KMH_PER_M_S
+
+
+def speed_kmh_from_mph(speed_mph):
+    """Speed [km/h] from speed [mile/h]."""
+    return speed_mph * KM_PER_MILE
+
+
+SPEED_UNITS_TO_KMH = {
+    "kmh": lambda x: x,
+    "m_s": speed_kmh_from_m_s,
+    "mph": speed_kmh_from_mph,
+}
+"""Speed column suffixes a cycle file may use, with their conversion to km/h."""
