@@ -7,7 +7,7 @@ cycles:
   - wltc
   - file: cycles/hill_commute.csv
     name: hill_commute
-    title: Hilly commute (4 % up, 4 % down)
+    title: Hilly commute (4 % up, 2 % down)
     phases:
       - {name: town_out, start_s: 0, end_s: 95}
       - {name: climb, start_s: 95, end_s: 155}

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import pandas as pd
 
@@ -19,6 +19,20 @@ from .summary import (
 
 
 @dataclass
+class StudyResult:
+    """One study of a scenario (sweep, model comparison, solve, reference comparison)."""
+
+    id: str
+    kind: str
+    """"sweep", "models", "solve" or "compare"."""
+    title: str
+    table: pd.DataFrame
+    """Rows as written to studies/<id>.csv."""
+    data: dict
+    """JSON-able details as written to studies/<id>.json."""
+
+
+@dataclass
 class ScenarioResult:
     """What a run produces; exporters write it, nothing here touches files."""
 
@@ -29,6 +43,8 @@ class ScenarioResult:
     """One row per vehicle and cycle (:data:`SUMMARY_COLUMNS` + references)."""
     phases: pd.DataFrame
     """One row per vehicle, cycle and phase (:data:`PHASE_COLUMNS`)."""
+    studies: list[StudyResult] = field(default_factory=list)
+    """The scenario's studies, in the order the file lists them."""
 
     def table(self, vehicle_id: str, cycle_name: str) -> pd.DataFrame:
         return self.tables[(vehicle_id, cycle_name)]

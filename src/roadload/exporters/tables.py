@@ -45,7 +45,8 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
         "scenario": result.scenario.id,
         "title": result.scenario.title,
         "tool": {"name": "roadload", "version": context["version"]},
-        "inputs": context["inputs"],
+        "built": context["build_time"].isoformat(),
+        "inputs": [{"file": i["file"], "sha256": i["sha256"]} for i in context["inputs"]],
         "summary": _records(result.summary),
         "phases": _records(result.phases),
     }
