@@ -37,9 +37,10 @@ from .errors import CycleError, InputFileError, ScenarioError
 from .fuels import BUILTIN_FUELS
 from .yamlio import load_yaml_file, load_yaml_text
 
-Efficiency = Annotated[float, Field(gt=0, le=1)]
-Positive = Annotated[float, Field(gt=0)]
-NonNegative = Annotated[float, Field(ge=0)]
+# strict: a YAML `true` or "1200" is not a number here (ints are accepted)
+Efficiency = Annotated[float, Field(gt=0, le=1, strict=True)]
+Positive = Annotated[float, Field(gt=0, strict=True)]
+NonNegative = Annotated[float, Field(ge=0, strict=True)]
 Id = Annotated[str, Field(min_length=1, max_length=80)]
 
 
@@ -86,7 +87,7 @@ class ConstantRolling(_Strict):
     """A constant f_r."""
 
     model: Literal["constant"]
-    f_r: Annotated[float, Field(ge=0, lt=1)]
+    f_r: Annotated[float, Field(ge=0, lt=1, strict=True)]
 
 
 RollingResistance = Annotated[
@@ -102,7 +103,7 @@ class SpeedBasedGamma(_Strict):
     """Eq. (8) with the reference speed of Eq. (22)."""
 
     model: Literal["speed_based"] = "speed_based"
-    reference_speed_kmh: Annotated[float, Field(gt=_GAMMA_POLE_KMH)] = (
+    reference_speed_kmh: Annotated[float, Field(gt=_GAMMA_POLE_KMH, strict=True)] = (
         eq.REFERENCE_SPEED_KMH_DEFAULT
     )
 
@@ -118,7 +119,7 @@ class ConstantGamma(_Strict):
     """A constant gamma."""
 
     model: Literal["constant"]
-    gamma: Annotated[float, Field(ge=1)]
+    gamma: Annotated[float, Field(ge=1, strict=True)]
 
 
 RotatingMasses = Annotated[
@@ -163,8 +164,8 @@ class Vehicle(_Strict):
             if fuel is None:
                 raise PydanticCustomError(
                     "unknown_fuel",
-                    "unknown fuel {value}; built-in fuels are {known}, or give "
-                    "{{density_kg_m3: ..., gcv_mj_kg: ...}}",
+                    "unknown fuel {value}; built-in fuels are {known}, or give a mapping "
+                    "with density_kg_m3 and gcv_mj_kg",
                     {"value": repr(value), "known": ", ".join(BUILTIN_FUELS)},
                 )
             return FuelSpec(
@@ -323,7 +324,13 @@ _UNION_TAGS = {
 
 def _pydantic_problems(err: ValidationError) -> list[tuple[str | None, str]]:
     problems = []
-    for e in err.errors():
+    errors = err.errors()
+    # A list item may be a string or a mapping (cycles): when it is a mapping, the
+    # "not a string" alternative is noise next to the mapping's own problems.
+    errors = [
+        e for e in errors if not (e["type"] == "string_type" and isinstance(e["input"], dict))
+    ] or errors
+    for e in errors:
         loc = list(e["loc"])
         clean = []
         for k, part in enumerate(loc):

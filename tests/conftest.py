@@ -1,0 +1,43 @@
+"""Shared fixtures and paths for roadload's tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIOS = ROOT / "scenarios"
+SHARED = ROOT.parent / "shared"
+"""The project's reference material (read-only); tests may read it, the product never does."""
+
+
+@pytest.fixture
+def write(tmp_path):
+    """Write a text file under tmp_path and return its path."""
+
+    def _write(name: str, text: str) -> Path:
+        path = tmp_path / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+        return path
+
+    return _write
+
+
+TABLE1_VEHICLE = """
+  - id: ref-1200
+    name: Reference car (Table 1)
+    mass_kg: 1200
+    drag_coefficient: 0.30
+    frontal_area_m2: 2.0
+    engine_efficiency: 0.24
+    driveline_efficiency: 0.92
+    recovery_efficiency: 0.65
+    fuel: E10
+"""
+
+
+def scenario_yaml(cycles: str = "[wltc_class3b]", vehicles: str = TABLE1_VEHICLE, extra: str = ""):
+    """A minimal valid scenario text around the paper's Table 1 vehicle."""
+    return f"scenario: test\ntitle: test scenario\ncycles: {cycles}\nvehicles:{vehicles}{extra}"

@@ -1,0 +1,193 @@
+"""Scenario validation: every message names the file, the field, the value and what is allowed."""
+
+from __future__ import annotations
+
+import pytest
+
+import roadload
+from conftest import SCENARIOS, scenario_yaml
+from roadload.errors import ScenarioError
+
+
+def error_of(text: str) -> str:
+    with pytest.raises(ScenarioError) as err:
+        roadload.parse_scenario(text, "s.yaml")
+    return str(err.value)
+
+
+def vehicle_with(old: str, new: str) -> str:
+    text = scenario_yaml()
+    assert old in text  # guard: the replacement must change the text
+    return text.replace(old, new)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            vehicle_with("mass_kg: 1200", "mass_kgg: 1200"),
+            "s.yaml: vehicles[0].mass_kgg: unknown key: did you mean 'mass_kg'? allowed keys are "
+            "id, name, mass_kg, drag_coefficient, frontal_area_m2, rolling_resistance, "
+            "rotating_masses, engine_efficiency, driveline_efficiency, recovery_efficiency, fuel",
+        ),
+        (
+            vehicle_with("mass_kg: 1200", "mass_kg: 1200\n    mass_kg: 1300"),
+            "s.yaml: line 8: duplicate key 'mass_kg' (first at line 7, again at line 8); "
+            "each key may appear once",
+        ),
+        (
+            vehicle_with("mass_kg: 1200", "mass_kg: heavy"),
+            "s.yaml: vehicles[0].mass_kg: input should be a valid number (got 'heavy')",
+        ),
+        (
+            vehicle_with("mass_kg: 1200", "mass_kg: true"),
+            "s.yaml: vehicles[0].mass_kg: input should be a valid number (got True)",
+        ),
+        (
+            vehicle_with("mass_kg: 1200", "mass_kg: 0"),
+            "s.yaml: vehicles[0].mass_kg: input should be greater than 0 (got 0)",
+        ),
+        (
+            vehicle_with("engine_efficiency: 0.24", "engine_efficiency: 1.5"),
+            "s.yaml: vehicles[0].engine_efficiency: input should be less than or equal to 1 "
+            "(got 1.5)",
+        ),
+        (
+            vehicle_with("recovery_efficiency: 0.65", "recovery_efficiency: 0"),
+            "s.yaml: vehicles[0].recovery_efficiency: input should be greater than 0 (got 0)",
+        ),
+        (
+            vehicle_with("fuel: E10", "fuel: E85"),
+            "s.yaml: vehicles[0].fuel: unknown fuel 'E85'; built-in fuels are E10, E5, diesel, "
+            "or give a mapping with density_kg_m3 and gcv_mj_kg",
+        ),
+        (
+            vehicle_with("fuel: E10", "fuel: E10\n    rolling_resistance: {model: magic}"),
+            "s.yaml: vehicles[0].rolling_resistance: unknown model 'magic'; allowed: "
+            "'speed_linear', 'static_kinetic', 'constant'",
+        ),
+        (
+            vehicle_with("fuel: E10", "fuel: E10\n    rolling_resistance: {model: constant}"),
+            "s.yaml: vehicles[0].rolling_resistance.f_r: required field is missing",
+        ),
+        (
+            vehicle_with("    mass_kg: 1200\n", ""),
+            "s.yaml: vehicles[0].mass_kg: required field is missing",
+        ),
+        (
+            scenario_yaml(cycles="[wltcc]"),
+            "s.yaml: cycles[0]: unknown cycle 'wltcc': did you mean 'wltc'? built-in cycles are "
+            "artemis_motorway_130, artemis_motorway_150, artemis_rural, artemis_urban, ftp75, "
+            "hwfet, nedc, udds, us06, wltc_class3b (aliases cadc_urban, ftp72, la4, wltc, wltc3, "
+            "wltp); a file needs a .csv or .xlsx name relative to the scenario file",
+        ),
+        (
+            scenario_yaml() + "\nvehicels: []\n",
+            "s.yaml: vehicels: unknown key: did you mean 'vehicles'? allowed keys are scenario, "
+            "title, description, cycles, constants, vehicles, references",
+        ),
+        (
+            scenario_yaml(vehicles="\n  - {id: a, inherits: zz}"),
+            "s.yaml: vehicles[0].inherits: unknown vehicle 'zz'; vehicles in this file: none",
+        ),
+        (
+            scenario_yaml(extra="\nreferences:\n  - {vehicle: nope, cycle: nedc, fuel_l_100km: 5}"),
+            "s.yaml:\n  references[0].vehicle: unknown vehicle 'nope'; vehicles: ref-1200\n"
+            "  references[0].cycle: cycle 'nedc' is not in this scenario's cycles: wltc_class3b",
+        ),
+        (
+            "scenario: [\n",
+            "s.yaml: line 2, column 1: not valid YAML: expected the node content, "
+            "but found '<stream end>'",
+        ),
+        ("- just a list\n", "s.yaml: a scenario file must be a YAML mapping"),
+    ],
+)
+def test_error_messages(text, message):
+    assert error_of(text) == message
+
+
+def test_yaml_tags_are_refused():
+    # a safe loader only: no Python objects from YAML
+    text = scenario_yaml().replace(
+        "title: test scenario", "title: !!python/object/apply:os.getcwd []"
+    )
+    assert "not valid YAML" in error_of(text)
+
+
+def test_inheritance_overrides_and_chains():
+    text = scenario_yaml(
+        extra="""
+  - {id: heavy, inherits: ref-1200, mass_kg: 1650}
+  - {id: heavy-eq4, inherits: heavy, rolling_resistance: {model: static_kinetic}}
+"""
+    )
+    s = roadload.parse_scenario(text)
+    base, heavy, eq4 = s.vehicles
+    assert heavy.mass_kg == 1650 and heavy.drag_coefficient == base.drag_coefficient
+    assert heavy.name == "heavy"  # names are not inherited: they would mislabel the variant
+    assert eq4.mass_kg == 1650 and eq4.rolling_resistance.model == "static_kinetic"
+    assert base.rolling_resistance.model == "speed_linear"
+
+
+def test_inheritance_loop_is_refused():
+    text = scenario_yaml(vehicles="\n  - {id: a, inherits: b}\n  - {id: b, inherits: a}")
+    assert error_of(text) == "s.yaml: vehicles[1].inherits: inheritance loops: a -> b -> a"
+
+
+def test_defaults_are_the_papers():
+    v = roadload.parse_scenario(scenario_yaml()).vehicles[0]
+    assert v.rolling_resistance.model == "speed_linear"
+    assert v.rotating_masses.model == "speed_based"
+    assert v.rotating_masses.reference_speed_kmh == 20
+    assert (v.fuel.density_kg_m3, v.fuel.gcv_mj_kg) == (754, 46.4)
+    s = roadload.parse_scenario(scenario_yaml())
+    assert (s.constants.g_m_s2, s.constants.air_density_kg_m3) == (9.81, 1.225)
+
+
+def test_cycles_by_path_relative_to_the_scenario(write):
+    write("cyc/route.csv", "time_s,speed_kmh\n0,0\n10,36\n20,0\n")
+    path = write("s.yaml", scenario_yaml(cycles="[cyc/route.csv, la4]"))
+    s = roadload.load_scenario(path)
+    assert [c.name for c in s.cycles] == ["route", "udds"]
+    assert s.input_files == [path, path.parent / "cyc/route.csv"]
+
+
+def test_bad_cycle_file_error_names_scenario_and_cycle_file(write):
+    bad = write("bad.csv", "time_s,speed_kmh\n0,0\n1,-2\n")
+    path = write("s.yaml", scenario_yaml(cycles="[bad.csv]"))
+    with pytest.raises(ScenarioError) as err:
+        roadload.load_scenario(path)
+    assert str(err.value) == f"{path}: cycles[0]: {bad}: row 3: speed must not be negative, got -2"
+
+
+def test_inline_breakpoints_cycle():
+    s = roadload.parse_scenario(
+        scenario_yaml(
+            cycles="[{name: ramp, breakpoints: [[0, 0], [10, 20], [20, 0]], speed_unit: mph}]"
+        )
+    )
+    c = s.cycles[0]
+    assert c.samples == 21 and c.speed_kmh.max() == pytest.approx(20 * 1.609344)
+
+
+def test_references_match_aliases():
+    s = roadload.parse_scenario(
+        scenario_yaml(
+            extra="\nreferences:\n  - {vehicle: ref-1200, cycle: wltp, fuel_l_100km: 6.13}"
+        )
+    )
+    assert s.reference("ref-1200", "wltc_class3b").fuel_l_100km == 6.13
+
+
+@pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.yaml")), ids=lambda p: p.name)
+def test_shipped_scenarios_are_valid(path):
+    s = roadload.load_scenario(path)
+    assert s.vehicles and s.cycles
+
+
+def test_shipped_own_scenario_shows_grade_user_cycle_and_inheritance():
+    s = roadload.load_scenario(SCENARIOS / "hill_variants.yaml")
+    user = [c for c in s.cycles if not c.builtin]
+    assert user and any(abs(c.grade).max() > 0 for c in user)
+    assert "inherits" in s.text
