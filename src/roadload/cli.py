@@ -48,10 +48,19 @@ def _list_cycles(ctx: click.Context, _param, value):
 @click.command(
     context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100},
     epilog=(
-        "Each scenario is written to OUT/<scenario-id>/: summary.csv, summary_phases.csv, "
-        "summary.json and <vehicle>/<cycle>.csv (the per-interval tables). A folder "
-        "is replaced only when all its files were written. A scenario that fails is "
-        "reported and the others still run; the exit status is 1 if any failed."
+        "\b\n"
+        "Examples:\n"
+        "  report scenarios/*.yaml            every shipped scenario into reports/\n"
+        "  report my.yaml -o out -f csv       only the CSV/JSON tables, under out/\n"
+        "  report --list-cycles               built-in cycle names and aliases\n"
+        "\n"
+        "Each scenario is written to OUT/<scenario-id>/: summary.csv, summary_phases.csv "
+        "and summary.json (per vehicle and cycle, and per phase), <vehicle>/<cycle>.csv "
+        "(the per-interval tables), <scenario-id>.xlsx (live formulas) and "
+        "<scenario-id>.pdf (PDF/A-3b with the inputs attached). A folder is replaced only "
+        "when all its files were written. A scenario that fails is reported with the file, "
+        "field and value at fault, and the others still run; the exit status is 1 if any "
+        "failed. SOURCE_DATE_EPOCH, when set, fixes the build date for reproducible files."
     ),
 )
 @click.argument("scenarios", nargs=-1, required=True, metavar="SCENARIO...")
