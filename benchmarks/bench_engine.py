@@ -33,13 +33,9 @@ def main() -> None:
     scenario = roadload.load_scenario(ROOT / "scenarios" / "paper_table1.yaml")
     vehicle, cycle = scenario.vehicles[0], roadload.load_builtin("wltc_class3b")
     best, median = best_of(lambda: interval_columns(cycle, vehicle, scenario.constants))
-    print(
-        f"engine arrays, 1 vehicle x WLTC 3b: best {best * 1e3:.2f} ms, median {median * 1e3:.2f} ms"
-    )
+    print(f"engine arrays, WLTC 3b: best {best * 1e3:.2f} ms, median {median * 1e3:.2f} ms")
     best, median = best_of(lambda: interval_table(cycle, vehicle, scenario.constants))
-    print(
-        f"engine DataFrame, 1 vehicle x WLTC 3b: best {best * 1e3:.2f} ms, median {median * 1e3:.2f} ms"
-    )
+    print(f"engine DataFrame, WLTC 3b: best {best * 1e3:.2f} ms, median {median * 1e3:.2f} ms")
     best, median = best_of(lambda: roadload.run_scenario(scenario), repeat=5, number=5)
     print(f"run_scenario paper_table1 (5 cycles + summaries): best {best * 1e3:.1f} ms")
 
@@ -53,9 +49,8 @@ def main() -> None:
             done = subprocess.run(args, capture_output=True, text=True)
             wall = time.perf_counter() - t
             status = "ok" if done.returncode == 0 else f"FAILED: {done.stderr.strip()[:200]}"
-            print(
-                f"report {len(scenarios)} shipped scenarios, {'+'.join(formats)}: {wall:.2f} s ({status})"
-            )
+            label = "+".join(formats)
+            print(f"report {len(scenarios)} shipped scenarios, {label}: {wall:.2f} s ({status})")
 
 
 if __name__ == "__main__":

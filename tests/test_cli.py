@@ -10,9 +10,9 @@ import sys
 import pandas as pd
 import pytest
 from click.testing import CliRunner
-from conftest import SCENARIOS, scenario_yaml
 
 import roadload
+from conftest import SCENARIOS, scenario_yaml
 from roadload import report as report_mod
 from roadload.cli import main
 
