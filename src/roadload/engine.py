@@ -34,7 +34,7 @@ def rolling_resistance_coefficient(model: str, speed_kmh, params: dict):
             speed_kmh, params["mu_s"], params["mu_k"]
         )
     if model == "constant":
-        return np.full_like(np.asarray(speed_kmh, dtype=float), params["f_r"])
+        return params["f_r"] + np.zeros_like(np.asarray(speed_kmh, dtype=float))
     raise ValueError(f"unknown rolling-resistance model {model!r}")
 
 
@@ -42,13 +42,11 @@ def rotating_mass_factor(model: str, speed_kmh, params: dict):
     """gamma [-] over the cycle for the chosen model (Eq. 8 + 22, Eq. 7 or constant)."""
     if model == "speed_based":
         return eq.rotating_mass_factor_speed_based(speed_kmh, params["reference_speed_kmh"])
+    zeros = np.zeros_like(np.asarray(speed_kmh, dtype=float))
     if model == "gear_ratio":
-        return np.full_like(
-            np.asarray(speed_kmh, dtype=float),
-            eq.rotating_mass_factor_gear_ratio(params["overall_ratio"]),
-        )
+        return eq.rotating_mass_factor_gear_ratio(params["overall_ratio"]) + zeros
     if model == "constant":
-        return np.full_like(np.asarray(speed_kmh, dtype=float), params["gamma"])
+        return params["gamma"] + zeros
     raise ValueError(f"unknown rotating-mass model {model!r}")
 
 
@@ -70,6 +68,79 @@ def kinematics(time_s: np.ndarray, speed_kmh: np.ndarray) -> dict[str, np.ndarra
     }
 
 
+def road_loads(
+    kin: dict,
+    speed_kmh,
+    grade,
+    p: dict,
+    c: dict,
+    rolling_model: str,
+    gamma_model: str,
+    road_load: bool = False,
+) -> dict:
+    """Forces and work of every interval: the core shared by single runs and sweeps.
+
+    ``p`` holds the vehicle's parameters (:func:`roadload.parameters.vehicle_parameters`);
+    a value may be an array of shape (n, 1) to evaluate n variants at once, and the
+    results then have shape (n, samples).
+
+    With ``road_load``, the rolling term is f0 + f1 V and the aerodynamic term
+    f2 V^2 (coast-down coefficients) in place of Eq. (2)-(5); f_r is then the
+    equivalent coefficient (f0 + f1 V) / (m g).
+    """
+    g, m = c["g_m_s2"], p["mass_kg"]
+    v, a, dd = kin["speed_m_s"], kin["accel_m_s2"], kin["dist_m"]
+    if road_load:
+        r_r = eq.force_road_load_rolling_n(speed_kmh, p["f0_n"], p["f1_n_per_kmh"])
+        r_a = eq.force_road_load_aero_n(speed_kmh, p["f2_n_per_kmh2"])
+        f_r = r_r / (m * g)
+    else:
+        f_r = rolling_resistance_coefficient(rolling_model, speed_kmh, p)
+        r_r = eq.force_rolling_n(f_r, m, g)
+        r_a = eq.force_aero_n(
+            v, p["drag_coefficient"], p["frontal_area_m2"], c["air_density_kg_m3"]
+        )
+    gamma = rotating_mass_factor(gamma_model, speed_kmh, p)
+    r_g = eq.force_grade_n(m, grade, g)
+    f_i = eq.force_inertia_n(m, gamma, a)
+    w_r = eq.work_rolling_j(r_r, dd, v)
+    w_a = eq.work_aero_j(r_a, dd)
+    w_g = eq.work_grade_j(r_g, dd)
+    w_i = eq.work_inertia_j(f_i, dd)
+    return {
+        "f_r": f_r,
+        "gamma": gamma,
+        "force_rolling_n": r_r,
+        "force_aero_n": r_a,
+        "force_grade_n": r_g,
+        "force_inertia_n": f_i,
+        "work_rolling_j": w_r,
+        "work_aero_j": w_a,
+        "work_grade_j": w_g,
+        "work_inertia_j": w_i,
+        "work_j": eq.work_j(w_r, w_a, w_g, w_i),
+    }
+
+
+def fuel_factors(p: dict) -> tuple:
+    """The fuel parameters of Eq. (15), in the order :func:`equations.fuel_l` takes them."""
+    return (
+        p["fuel_density_kg_m3"],
+        p["gcv_mj_kg"],
+        p["engine_efficiency"],
+        p["driveline_efficiency"],
+    )
+
+
+def models_of(vehicle: Vehicle) -> tuple[str, str, bool]:
+    """(rolling model, gamma model, uses road-load coefficients) of a vehicle."""
+    return (
+        vehicle.rolling_resistance.model,
+        vehicle.rotating_masses.model,
+        vehicle.road_load is not None,
+    )
+
+
 def interval_columns(
     cycle: Cycle, vehicle: Vehicle, constants: Constants | None = None
 ) -> dict[str, np.ndarray]:
@@ -77,61 +148,40 @@ def interval_columns(
     constants = constants or Constants()
     p = vehicle_parameters(vehicle)
     c = constant_parameters(constants)
-    g = c["g_m_s2"]
-    m = p["mass_kg"]
     t, v_kmh, grade = cycle.time_s, cycle.speed_kmh, cycle.grade
 
     k = kinematics(t, v_kmh)
-    v, a, dd = k["speed_m_s"], k["accel_m_s2"], k["dist_m"]
-    f_r = rolling_resistance_coefficient(vehicle.rolling_resistance.model, v_kmh, p)
-    gamma = rotating_mass_factor(vehicle.rotating_masses.model, v_kmh, p)
-
-    r_r = eq.force_rolling_n(f_r, m, g)
-    r_a = eq.force_aero_n(v, p["drag_coefficient"], p["frontal_area_m2"], c["air_density_kg_m3"])
-    r_g = eq.force_grade_n(m, grade, g)
-    f_i = eq.force_inertia_n(m, gamma, a)
-    w_r = eq.work_rolling_j(r_r, dd, v)
-    w_a = eq.work_aero_j(r_a, dd)
-    w_g = eq.work_grade_j(r_g, dd)
-    w_i = eq.work_inertia_j(f_i, dd)
-    w = eq.work_j(w_r, w_a, w_g, w_i)
+    loads = road_loads(k, v_kmh, grade, p, c, *models_of(vehicle))
+    w = loads["work_j"]
     w_pos = eq.traction_work_j(w)
     w_rec = eq.recoverable_work_j(w)
-    fuel_args = (
-        p["fuel_density_kg_m3"],
-        p["gcv_mj_kg"],
-        p["engine_efficiency"],
-        p["driveline_efficiency"],
-    )
-    q = eq.fuel_l(w_pos, *fuel_args)
-    q_s = eq.fuel_saved_l(w_rec, *fuel_args, p["recovery_efficiency"])
+    q = eq.fuel_l(w_pos, *fuel_factors(p))
+    q_s = eq.fuel_saved_l(w_rec, *fuel_factors(p), p["recovery_efficiency"])
 
     cols = {
         "time_s": t,
         "speed_kmh": v_kmh,
         **k,
         "grade": grade,
-        "f_r": f_r,
-        "gamma": gamma,
-        "force_rolling_n": r_r,
-        "force_aero_n": r_a,
-        "force_grade_n": r_g,
-        "force_inertia_n": f_i,
-        "force_wheel_n": eq.force_wheel_n(r_r, r_a, r_g, f_i, v),
-        "gradeability_required": eq.gradeability_required(grade, gamma, a, g),
-        "work_rolling_j": w_r,
-        "work_aero_j": w_a,
-        "work_grade_j": w_g,
-        "work_inertia_j": w_i,
-        "work_j": w,
+        **loads,
+        "force_wheel_n": eq.force_wheel_n(
+            loads["force_rolling_n"],
+            loads["force_aero_n"],
+            loads["force_grade_n"],
+            loads["force_inertia_n"],
+            k["speed_m_s"],
+        ),
+        "gradeability_required": eq.gradeability_required(
+            grade, loads["gamma"], k["accel_m_s2"], c["g_m_s2"]
+        ),
         "traction_work_j": w_pos,
         "recoverable_work_j": w_rec,
         "fuel_l": q,
         "fuel_saved_l": q_s,
-        "work_rolling_cum_j": np.cumsum(w_r),
-        "work_aero_cum_j": np.cumsum(w_a),
-        "work_grade_cum_j": np.cumsum(w_g),
-        "work_inertia_cum_j": np.cumsum(w_i),
+        "work_rolling_cum_j": np.cumsum(loads["work_rolling_j"]),
+        "work_aero_cum_j": np.cumsum(loads["work_aero_j"]),
+        "work_grade_cum_j": np.cumsum(loads["work_grade_j"]),
+        "work_inertia_cum_j": np.cumsum(loads["work_inertia_j"]),
         "traction_work_cum_j": np.cumsum(w_pos),
         "recoverable_work_cum_j": np.cumsum(w_rec),
         "fuel_cum_l": np.cumsum(q),

@@ -210,6 +210,54 @@ def gradeability_required(grade, gamma, accel_m_s2, g_m_s2):
     return grade + gamma / g_m_s2 * accel_m_s2
 
 
+def force_road_load_rolling_n(speed_kmh, f0_n, f1_n_per_kmh):
+    """Speed-independent and linear road-load terms [N] (coast-down f0 + f1 V).
+
+    Replaces Eq. (2)-(4) when a vehicle gives road-load coefficients.
+
+    Parameters
+    ----------
+    speed_kmh : speed V [km/h]
+    f0_n : constant term f0 [N]
+    f1_n_per_kmh : linear term f1 [N/(km/h)]
+    """
+    return f0_n + f1_n_per_kmh * speed_kmh
+
+
+def force_road_load_aero_n(speed_kmh, f2_n_per_kmh2):
+    """Quadratic road-load term [N] (coast-down f2 V^2); replaces Eq. (5).
+
+    Parameters
+    ----------
+    speed_kmh : speed V [km/h]
+    f2_n_per_kmh2 : quadratic term f2 [N/(km/h)^2]
+    """
+    return f2_n_per_kmh2 * speed_kmh**2
+
+
+def road_load_coefficients(
+    mass_kg,
+    drag_coefficient,
+    frontal_area_m2,
+    g_m_s2=9.81,
+    air_density_kg_m3=1.225,
+    f_r0=SPEED_LINEAR_BASE,
+    f_r_speed_kmh=SPEED_LINEAR_SPEED_KMH,
+):
+    """Road-load coefficients (f0 [N], f1 [N/(km/h)], f2 [N/(km/h)^2]) equal to Eq. (3) + (5).
+
+    f0 = f_r0 m g, f1 = f_r0 m g / 160, f2 = 1/2 rho C_D A_f / 3.6^2. Eq. (3) is
+    linear in V, so the coefficients reproduce Eq. (2), (3) and (5) exactly (in
+    still air, with cos a = 1).
+    """
+    f0 = f_r0 * mass_kg * g_m_s2
+    return (
+        f0,
+        f0 / f_r_speed_kmh,
+        0.5 * air_density_kg_m3 * drag_coefficient * frontal_area_m2 / 3.6**2,
+    )
+
+
 # --------------------------------------------------------------------------
 # Work over an interval, Eq. (12)-(14), (16), (19)
 # --------------------------------------------------------------------------

@@ -31,6 +31,9 @@ VEHICLE_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("recovery_efficiency", "Energy conversion efficiency", "eta_ME", "-", "Eq. (20)"),
     Parameter("fuel_density_kg_m3", "Fuel density", "rho_fuel", "kg/m3", "Eq. (15)"),
     Parameter("gcv_mj_kg", "Fuel gross calorific value", "GCV", "MJ/kg", "Eq. (15)"),
+    Parameter("f0_n", "Road-load constant term", "f0", "N", "road load"),
+    Parameter("f1_n_per_kmh", "Road-load linear term", "f1", "N/(km/h)", "road load"),
+    Parameter("f2_n_per_kmh2", "Road-load quadratic term", "f2", "N/(km/h)2", "road load"),
     # model parameters: present only for the model the vehicle chose
     Parameter("mu_s", "Static rolling resistance coefficient", "mu_s", "-", "Eq. (4)"),
     Parameter("mu_k", "Kinetic rolling resistance coefficient", "mu_k", "s/m", "Eq. (4)"),
@@ -59,10 +62,15 @@ GAMMA_MODELS = {
 
 def vehicle_parameters(vehicle: Vehicle) -> dict[str, float]:
     """Every number the engine reads from a vehicle, by parameter name."""
-    out = {
-        "mass_kg": vehicle.mass_kg,
-        "drag_coefficient": vehicle.drag_coefficient,
-        "frontal_area_m2": vehicle.frontal_area_m2,
+    out = {"mass_kg": vehicle.mass_kg}
+    rl = vehicle.road_load
+    if rl is None:
+        out.update(
+            drag_coefficient=vehicle.drag_coefficient, frontal_area_m2=vehicle.frontal_area_m2
+        )
+    else:
+        out.update(f0_n=rl.f0_n, f1_n_per_kmh=rl.f1_n_per_kmh, f2_n_per_kmh2=rl.f2_n_per_kmh2)
+    out |= {
         "engine_efficiency": vehicle.engine_efficiency,
         "driveline_efficiency": vehicle.driveline_efficiency,
         "recovery_efficiency": vehicle.recovery_efficiency,
@@ -70,7 +78,9 @@ def vehicle_parameters(vehicle: Vehicle) -> dict[str, float]:
         "gcv_mj_kg": vehicle.fuel.gcv_mj_kg,
     }
     rr, rm = vehicle.rolling_resistance, vehicle.rotating_masses
-    if rr.model == "static_kinetic":
+    if rl is not None:
+        pass  # the road-load terms replace the rolling-resistance model
+    elif rr.model == "static_kinetic":
         out.update(mu_s=rr.mu_s, mu_k=rr.mu_k)
     elif rr.model == "constant":
         out.update(f_r=rr.f_r)

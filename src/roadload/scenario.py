@@ -35,6 +35,7 @@ from . import cycles as cyc
 from . import equations as eq
 from .errors import CycleError, InputFileError, ScenarioError
 from .fuels import BUILTIN_FUELS
+from .units import KM_PER_MILE, N_PER_LBF
 from .yamlio import load_yaml_file, load_yaml_text
 
 # strict: a YAML `true` or "1200" is not a number here (ints are accepted)
@@ -141,12 +142,55 @@ class Constants(_Strict):
     air_density_kg_m3: Positive = 1.225
 
 
+class RoadLoad(_Strict):
+    """Coast-down road-load coefficients: F = f0 + f1 V + f2 V^2 (replaces Eq. 2-5).
+
+    SI (N, N/(km/h), N/(km/h)^2) or the US target coefficients (lbf, lbf/mph,
+    lbf/mph^2), converted to SI on reading.
+    """
+
+    f0_n: NonNegative | None = None
+    f1_n_per_kmh: Annotated[float, Field(strict=True)] | None = None
+    f2_n_per_kmh2: NonNegative | None = None
+    f0_lbf: NonNegative | None = None
+    f1_lbf_per_mph: Annotated[float, Field(strict=True)] | None = None
+    f2_lbf_per_mph2: NonNegative | None = None
+
+    @model_validator(mode="after")
+    def _one_complete_set(self):
+        si = [self.f0_n, self.f1_n_per_kmh, self.f2_n_per_kmh2]
+        us = [self.f0_lbf, self.f1_lbf_per_mph, self.f2_lbf_per_mph2]
+        if any(x is not None for x in si) and any(x is not None for x in us):
+            raise ValueError(
+                "give the SI coefficients (f0_n, f1_n_per_kmh, f2_n_per_kmh2) or "
+                "the US ones (f0_lbf, f1_lbf_per_mph, f2_lbf_per_mph2), not both"
+            )
+        if any(x is not None for x in us):
+            if any(x is None for x in us):
+                raise ValueError("needs all of f0_lbf, f1_lbf_per_mph, f2_lbf_per_mph2")
+            n, mi = N_PER_LBF, KM_PER_MILE
+            object.__setattr__(self, "f0_n", self.f0_lbf * n)
+            object.__setattr__(self, "f1_n_per_kmh", self.f1_lbf_per_mph * n / mi)
+            object.__setattr__(self, "f2_n_per_kmh2", self.f2_lbf_per_mph2 * n / mi**2)
+        elif any(x is None for x in si):
+            raise ValueError(
+                "needs all of f0_n, f1_n_per_kmh, f2_n_per_kmh2 "
+                "(or f0_lbf, f1_lbf_per_mph, f2_lbf_per_mph2)"
+            )
+        return self
+
+
+ROAD_LOAD_REPLACES = ("drag_coefficient", "frontal_area_m2", "rolling_resistance")
+"""Fields a road-load description replaces (giving both is an error)."""
+
+
 class Vehicle(_Strict):
     id: Id
     name: str = ""
     mass_kg: Positive
-    drag_coefficient: Positive
-    frontal_area_m2: Positive
+    drag_coefficient: Positive | None = None
+    frontal_area_m2: Positive | None = None
+    road_load: RoadLoad | None = None
     rolling_resistance: RollingResistance = SpeedLinearRolling()
     rotating_masses: RotatingMasses = SpeedBasedGamma()
     engine_efficiency: Efficiency
@@ -180,6 +224,21 @@ class Vehicle(_Strict):
     def _default_name(self):
         if not self.name:
             object.__setattr__(self, "name", self.id)
+        if self.road_load is not None:
+            clash = [f for f in ROAD_LOAD_REPLACES if f in self.model_fields_set]
+            if clash:
+                raise ValueError(
+                    "road_load replaces "
+                    + ", ".join(ROAD_LOAD_REPLACES)
+                    + "; this vehicle also gives "
+                    + ", ".join(clash)
+                )
+        else:
+            missing = [
+                f for f in ("drag_coefficient", "frontal_area_m2") if getattr(self, f) is None
+            ]
+            if missing:
+                raise ValueError("needs " + " and ".join(missing) + " (or road_load coefficients)")
         return self
 
 
@@ -407,8 +466,15 @@ def _resolve_inheritance(raw_vehicles: list, path: Path | None) -> list:
                 )
             pi, pv = by_id[parent_id]
             parent = resolve(pi, pv, (*chain, parent_id))
+            # a road-load description and C_D/A_f/f_r replace each other whole
+            if "road_load" in v:
+                drop = {"name", *ROAD_LOAD_REPLACES}
+            elif any(k in v for k in ROAD_LOAD_REPLACES):
+                drop = {"name", "road_load"}
+            else:
+                drop = {"name"}
             out = {
-                **{k: val for k, val in parent.items() if k != "name"},
+                **{k: val for k, val in parent.items() if k not in drop},
                 **{k: val for k, val in v.items() if k != "inherits"},
             }
         resolved[i] = out
