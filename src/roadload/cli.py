@@ -117,6 +117,10 @@ def main(scenarios: tuple[str, ...], out: Path, formats: tuple[str, ...], quiet:
             failed += 1
             click.echo(f"error: {path}: internal error {type(exc).__name__}: {exc}", err=True)
             continue
+        if result.errors:
+            failed += 1
+            for message in result.errors:
+                click.echo(f"error: {message}", err=True)
         if progress:
             n = len(result.tables)
             click.echo(

@@ -202,3 +202,77 @@ def interval_table(
     names = [ph.name for ph in cycle.phases]
     df["phase"] = pd.Categorical.from_codes(cycle.phase_index(), categories=names)
     return df
+
+
+SWEEP_CHUNK = 32
+"""Variants evaluated together: keeps the (chunk, samples) arrays in cache (32 was
+fastest of 32-512 for a 10,000-value mass sweep on WLTC: benchmarks/bench_engine.py)."""
+
+
+def sweep_sums(
+    cycle: Cycle,
+    vehicle: Vehicle,
+    constants: Constants | None,
+    parameter: str,
+    values,
+) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Column sums (:data:`roadload.summary.SUM_COLUMNS`) for many values of one parameter.
+
+    ``parameter`` is a key of :func:`vehicle_parameters` or of
+    :func:`constant_parameters`. The variants are evaluated together, as
+    (chunk, samples) arrays through :func:`road_loads`, the same core as a
+    single run. Returns the sums and the largest wheel force of each variant.
+    """
+    constants = constants or Constants()
+    values = np.asarray(values, dtype=float)
+    p0 = vehicle_parameters(vehicle)
+    c0 = constant_parameters(constants)
+    if parameter not in p0 and parameter not in c0:
+        raise KeyError(parameter)
+    t, v_kmh, grade = cycle.time_s, cycle.speed_kmh, cycle.grade
+    k = kinematics(t, v_kmh)
+    models = models_of(vehicle)
+    n = values.size
+    out = {
+        name: np.empty(n)
+        for name in (
+            "work_rolling_j",
+            "work_aero_j",
+            "work_grade_j",
+            "work_inertia_j",
+            "traction_work_j",
+            "recoverable_work_j",
+            "fuel_l",
+            "fuel_saved_l",
+        )
+    }
+    fmax = np.empty(n)
+    for lo in range(0, n, SWEEP_CHUNK):
+        x = values[lo : lo + SWEEP_CHUNK, None]
+        p, c = dict(p0), dict(c0)
+        (p if parameter in p0 else c)[parameter] = x
+        loads = road_loads(k, v_kmh, grade, p, c, *models)
+        w = np.broadcast_to(loads["work_j"], (x.shape[0], t.size))
+        w_pos = eq.traction_work_j(w).sum(axis=1)
+        w_net = w.sum(axis=1)
+        sl = slice(lo, lo + x.shape[0])
+        for name in ("work_rolling_j", "work_aero_j", "work_grade_j", "work_inertia_j"):
+            out[name][sl] = np.broadcast_to(loads[name], w.shape).sum(axis=1)
+        out["traction_work_j"][sl] = w_pos
+        out["recoverable_work_j"][sl] = w_pos - w_net
+        factors = tuple(np.ravel(f) if np.ndim(f) else f for f in fuel_factors(p))
+        out["fuel_l"][sl] = eq.fuel_l(w_pos, *factors)
+        out["fuel_saved_l"][sl] = eq.fuel_saved_l(
+            w_pos - w_net, *factors, np.ravel(p["recovery_efficiency"])
+        )
+        force = eq.force_wheel_n(
+            loads["force_rolling_n"],
+            loads["force_aero_n"],
+            loads["force_grade_n"],
+            loads["force_inertia_n"],
+            k["speed_m_s"],
+        )
+        fmax[sl] = np.broadcast_to(force, w.shape).max(axis=1)
+    out["dt_s"] = np.full(n, float(k["dt_s"].sum()))
+    out["dist_m"] = np.full(n, float(k["dist_m"].sum()))
+    return out, fmax

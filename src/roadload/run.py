@@ -44,7 +44,9 @@ class ScenarioResult:
     phases: pd.DataFrame
     """One row per vehicle, cycle and phase (:data:`PHASE_COLUMNS`)."""
     studies: list[StudyResult] = field(default_factory=list)
-    """The scenario's studies, in the order the file lists them."""
+    """The scenario's studies that ran, in the order the file lists them."""
+    errors: list[str] = field(default_factory=list)
+    """Messages of the studies that could not run (the rest of the results stand)."""
 
     def table(self, vehicle_id: str, cycle_name: str) -> pd.DataFrame:
         return self.tables[(vehicle_id, cycle_name)]
@@ -68,4 +70,7 @@ def run_scenario(scenario: Scenario) -> ScenarioResult:
     if not any(scenario.references):
         summary = summary[list(SUMMARY_COLUMNS)]
     phases = pd.DataFrame(phase_rows, columns=list(PHASE_COLUMNS))
-    return ScenarioResult(scenario, tables, summary, phases)
+    from .studies import run_studies  # studies build on the engine and summaries above
+
+    studies, errors = run_studies(scenario)
+    return ScenarioResult(scenario, tables, summary, phases, studies, errors)

@@ -25,6 +25,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    TypeAdapter,
     ValidationError,
     field_validator,
     model_validator,
@@ -54,7 +55,7 @@ class _Strict(BaseModel):
     @classmethod
     def _unknown_keys(cls, data: Any):
         if isinstance(data, dict):
-            allowed = list(cls.model_fields)
+            allowed = [f.alias or name for name, f in cls.model_fields.items()]
             for key in data:
                 if key not in allowed:
                     close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
@@ -286,6 +287,105 @@ class Reference(_Strict):
         return self
 
 
+# -- studies (validated one by one: a bad study does not stop the scenario) ---
+
+
+class RangeSpec(_Strict):
+    """Values from ``from`` to ``to`` (inclusive when a step lands on it) by ``step``."""
+
+    from_: Annotated[float, Field(alias="from", strict=True)]
+    to: Annotated[float, Field(strict=True)]
+    step: Positive
+
+    @model_validator(mode="after")
+    def _not_empty(self):
+        if self.to < self.from_:
+            raise ValueError(f"empty range: 'to' ({self.to:g}) is below 'from' ({self.from_:g})")
+        if (self.to - self.from_) / self.step > 1_000_000:
+            raise ValueError("more than 1,000,000 values; use a larger step")
+        return self
+
+    def values(self) -> list[float]:
+        n = int(np.floor((self.to - self.from_) / self.step + 1e-9))
+        return [self.from_ + k * self.step for k in range(n + 1)]
+
+
+class _Study(_Strict):
+    id: Id
+    title: str = ""
+
+
+class SweepStudy(_Study):
+    """Vary one numeric field of the vehicles over values; one row per value and cycle."""
+
+    kind: Literal["sweep"]
+    field: str
+    values: Annotated[list[Annotated[float, Field(strict=True)]], Field(min_length=1)] | RangeSpec
+    vehicles: list[Id] | None = None
+    cycles: list[str] | None = None
+
+    def value_list(self) -> list[float]:
+        return self.values.values() if isinstance(self.values, RangeSpec) else list(self.values)
+
+
+class ModelsStudy(_Study):
+    """The same vehicles under each rolling-resistance and each rotating-mass model."""
+
+    kind: Literal["models"]
+    vehicles: list[Id] | None = None
+    cycles: list[str] | None = None
+    rolling_resistance: Annotated[list[RollingResistance], Field(min_length=1)] = [
+        SpeedLinearRolling(),
+        StaticKineticRolling(model="static_kinetic"),
+    ]
+    rotating_masses: Annotated[list[RotatingMasses], Field(min_length=1)] | None = None
+    """None: each vehicle's own model."""
+
+
+class TargetFigure(_Strict):
+    vehicle: Id
+    figure: str = "fuel_l_100km"
+
+
+class SolveStudy(_Study):
+    """The value of one field at which a summary figure equals a target (Section 6)."""
+
+    kind: Literal["solve"]
+    vehicle: Id
+    field: str
+    cycle: str
+    figure: str = "hybrid_fuel_l_100km"
+    target: Annotated[float, Field(strict=True)] | TargetFigure
+    bounds: tuple[float, float]
+    step: Positive | None = None
+    """Step of the sweep written beside the solution; default: 12 steps over the bounds."""
+    published_value: Annotated[float, Field(strict=True)] | None = None
+    published_source: str = ""
+
+    @model_validator(mode="after")
+    def _bounds(self):
+        if not self.bounds[1] > self.bounds[0]:
+            raise ValueError(f"bounds must be [low, high] with low < high, got {list(self.bounds)}")
+        return self
+
+
+class CompareStudy(_Study):
+    """Compare the engine's signals with a reference time series (Figures 10, 15-18)."""
+
+    kind: Literal["compare"]
+    vehicle: Id
+    cycle: str
+    file: str
+    wheel_radius_m: Positive | None = None
+    """r_r of Eq. (21), needed when the file gives transmission_torque_nm."""
+    smoothing_samples: Annotated[int, Field(ge=1, strict=True)] | None = None
+    source: str = ""
+
+
+Study = Annotated[SweepStudy | ModelsStudy | SolveStudy | CompareStudy, Field(discriminator="kind")]
+STUDY_KINDS = ("sweep", "models", "solve", "compare")
+
+
 class ScenarioFile(_Strict):
     """The scenario file as written (vehicles already resolved for ``inherits``)."""
 
@@ -296,6 +396,8 @@ class ScenarioFile(_Strict):
     constants: Constants = Constants()
     vehicles: Annotated[list[Vehicle], Field(min_length=1)]
     references: list[Reference] = []
+    studies: list[Any] = []
+    """Validated one by one (see :func:`parse_scenario`)."""
 
 
 # --------------------------------------------------------------------------
@@ -322,6 +424,10 @@ class Scenario:
         self.references = list(spec.references)
         self.path = path
         self.text = text
+        self.studies: list[tuple[int, Study]] = []
+        """Valid studies with their index in the file."""
+        self.study_errors: list[str] = []
+        """Messages of the studies that failed validation (the rest still runs)."""
 
     @property
     def input_files(self) -> list[Path]:
@@ -387,7 +493,12 @@ def _pydantic_problems(err: ValidationError) -> list[tuple[str | None, str]]:
     # A list item may be a string or a mapping (cycles): when it is a mapping, the
     # "not a string" alternative is noise next to the mapping's own problems.
     errors = [
-        e for e in errors if not (e["type"] == "string_type" and isinstance(e["input"], dict))
+        e
+        for e in errors
+        if not (
+            e["type"] in ("string_type", "list_type", "float_type")
+            and isinstance(e["input"], dict)
+        )
     ] or errors
     for e in errors:
         loc = list(e["loc"])
@@ -396,8 +507,11 @@ def _pydantic_problems(err: ValidationError) -> list[tuple[str | None, str]]:
             prev = loc[k - 1] if k else None
             if isinstance(prev, str) and part in _UNION_TAGS.get(prev, ()):
                 continue  # pydantic puts the union member's tag in the path
-            if part in ("str", "CycleSpec", "function-after[_one_source(), CycleSpec]"):
-                continue
+            if isinstance(part, str) and (
+                part in ("str", "float", "int", "CycleSpec", "RangeSpec", "TargetFigure")
+                or "[" in part
+            ):
+                continue  # the member of a union pydantic tried
             clean.append(part)
         msg = e["msg"]
         if e["type"] == "unknown_key":
@@ -581,7 +695,46 @@ def parse_scenario(text: str, path: str | Path | None = None) -> Scenario:
             )
     if problems:
         raise ScenarioError(path, problems)
-    return Scenario(spec, loaded, path, text)
+    scenario = Scenario(spec, loaded, path, text)
+    _validate_studies(scenario, spec.studies)
+    return scenario
+
+
+_STUDY_ADAPTER = TypeAdapter(Study)
+
+
+def study_label(index: int, raw) -> str:
+    sid = raw.get("id") if isinstance(raw, dict) else None
+    return f"studies[{index}]" + (f" ({sid})" if isinstance(sid, str) else "")
+
+
+def _validate_studies(scenario: Scenario, raws: list) -> None:
+    seen: set[str] = set()
+    for i, raw in enumerate(raws):
+        label = study_label(i, raw)
+        if isinstance(raw, dict) and raw.get("kind") not in STUDY_KINDS:
+            scenario.study_errors.append(
+                f"{scenario.path}: {label}: kind: unknown study kind {raw.get('kind')!r}; "
+                f"allowed: {', '.join(STUDY_KINDS)}"
+            )
+            continue
+        try:
+            study = _STUDY_ADAPTER.validate_python(raw)
+        except ValidationError as err:
+            for where, msg in _pydantic_problems(err):
+                if where and where.split(".")[0] in STUDY_KINDS:
+                    where = where.partition(".")[2]  # drop the union's tag from the path
+                scenario.study_errors.append(
+                    f"{scenario.path}: {label}: {where}: {msg}"
+                    if where
+                    else f"{scenario.path}: {label}: {msg}"
+                )
+            continue
+        if study.id in seen:
+            scenario.study_errors.append(f"{scenario.path}: {label}: id: duplicate study id")
+            continue
+        seen.add(study.id)
+        scenario.studies.append((i, study))
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -12,6 +12,11 @@ from ..output import atomic_write_text, safe_name
 from ..run import ScenarioResult
 
 
+def csv_text(df: pd.DataFrame) -> str:
+    """A table as written to CSV (exporters that embed CSV use this too)."""
+    return _csv(df)
+
+
 def _csv(df: pd.DataFrame) -> str:
     # repr-precision floats (round-trip exact), empty cells for missing values
     return df.to_csv(index=False, lineterminator="\n")
@@ -53,4 +58,21 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
     path = folder / "summary.json"
     atomic_write_text(path, json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
     written.append(path)
+    for study in result.studies:
+        base = folder / "studies" / safe_name(study.id)
+        atomic_write_text(base.with_suffix(".csv"), _csv(study.table))
+        payload = json.dumps(_jsonable(study.data), indent=2, ensure_ascii=False) + "\n"
+        atomic_write_text(base.with_suffix(".json"), payload)
+        written += [base.with_suffix(".csv"), base.with_suffix(".json")]
     return written
+
+
+def _jsonable(value):
+    """Plain JSON types (numpy scalars and NaN as numbers and null)."""
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if hasattr(value, "item"):
+        value = value.item()
+    return _clean(value)

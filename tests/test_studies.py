@@ -1,0 +1,321 @@
+"""Studies: sweeps equal single runs, the Section 6 solve, model comparisons, reference series."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+import roadload
+from conftest import SCENARIOS, scenario_yaml
+from roadload.cli import main
+from roadload.cycles import load_builtin
+from roadload.engine import interval_table
+from roadload.studies import with_field
+from roadload.summary import totals
+
+
+def run_text(text: str, path="s.yaml"):
+    return roadload.run_scenario(roadload.parse_scenario(text, path))
+
+
+def study(result, study_id):
+    (s,) = [s for s in result.studies if s.id == study_id]
+    return s
+
+
+def single_run(scenario, vehicle, cycle, field, value):
+    v, c = with_field(vehicle, scenario.constants, field, value)
+    return totals(interval_table(load_builtin(cycle), v, c))
+
+
+@pytest.mark.parametrize(
+    ("field", "values"),
+    [
+        ("mass_kg", [900, 1200.5, 1650, 2400]),
+        ("drag_coefficient", [0.22, 0.3, 0.41]),
+        ("rotating_masses.reference_speed_kmh", [5.5, 10, 20, 30]),
+        ("engine_efficiency", [0.2, 0.35]),
+        ("recovery_efficiency", [0.3, 0.9]),
+        ("fuel.gcv_mj_kg", [42.0, 46.4]),
+        ("constants.air_density_kg_m3", [1.0, 1.3]),
+        ("constants.g_m_s2", [9.78, 9.83]),
+    ],
+)
+def test_a_vectorised_sweep_equals_single_runs(field, values):
+    text = scenario_yaml(cycles="[wltc, us06]") + (
+        f"\nstudies:\n  - {{id: s, kind: sweep, field: {field}, values: {values}}}\n"
+    )
+    result = run_text(text)
+    assert result.errors == []
+    table = study(result, "s").table
+    column = field.rsplit(".", 1)[-1]
+    assert list(table.columns[:1]) == [column]
+    assert len(table) == 2 * len(values)
+    scenario = result.scenario
+    for _, row in table.iterrows():
+        expected = single_run(scenario, scenario.vehicles[0], row["cycle"], field, row[column])
+        for name, value in expected.items():
+            # the sweep sums (chunk, samples) arrays, a single run sums a column; the
+            # same terms in another order differ by a few ulps
+            assert row[name] == pytest.approx(value, rel=1e-12, abs=1e-12), name
+
+
+def test_sweep_range_is_inclusive_and_named_after_the_field():
+    text = scenario_yaml() + (
+        "\nstudies:\n  - {id: m, kind: sweep, field: mass_kg,"
+        " values: {from: 1200, to: 1800, step: 50}}\n"
+    )
+    table = study(run_text(text), "m").table
+    assert table["mass_kg"].tolist() == list(range(1200, 1801, 50))
+    assert list(table.columns[:3]) == ["mass_kg", "vehicle", "cycle"]
+
+
+def test_reference_speed_sweep_carries_table2():
+    result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "paper_reference_speed.yaml"))
+    table = study(result, "reference-speed").table
+    # Table 2 prints these values truncated to its digits (see test_equations)
+    gamma = np.floor(table["gamma_at_reference_speed"] * 1000) / 1000
+    assert gamma.tolist() == [14.102, 2.008, 1.317, 1.182]
+    ratio = table["overall_ratio"].to_numpy()
+    assert np.floor(ratio[1:] * 1000) / 1000 == pytest.approx([19.677, 10.536, 7.537], abs=1e-12)
+    assert np.floor(ratio[0] * 100) / 100 == 72.28
+    # V_ref = 20 km/h is the backbone's default: the same figure as the main run
+    main_row = result.summary.iloc[0]
+    assert table.loc[2, "fuel_l_100km"] == pytest.approx(main_row["fuel_l_100km"], rel=1e-12)
+
+
+def test_paper_mass_study_solution():
+    """Section 6: the hybrid mass whose hybrid L/100 km equals the 1200 kg car's conventional.
+
+    The method gives 1578.6 kg; the paper reports 1650 kg from a 50 kg iteration, a
+    difference of -71.4 kg (4.3 % by Eq. 18 with the paper's value as reference).
+    The backbone's conventions are fixed by the paper's WLTC figures (6.18 / 5.25
+    L/100 km, reproduced to 0.4 % and 0.5 %), so this is not tuned towards 1650 kg.
+    """
+    result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "paper_mass_study.yaml"))
+    assert result.errors == []
+    data = study(result, "hybrid-mass").data
+    assert data["solution"] == pytest.approx(1578.63, abs=0.01)
+    assert data["published_value"] == 1650
+    assert data["difference"] == pytest.approx(1578.63 - 1650, abs=0.01)
+    # the solution is exact to 0.1 kg: the residual changes sign within +-0.05 kg
+    scenario = result.scenario
+    target = data["target"]["value"]
+    below, above = (
+        single_run(scenario, scenario.vehicles[0], "wltc_class3b", "mass_kg", data["solution"] + d)[
+            "hybrid_fuel_l_100km"
+        ]
+        for d in (-0.05, 0.05)
+    )
+    assert below < target < above
+    assert data["figures_at_solution"]["hybrid_fuel_l_100km"] == pytest.approx(target, rel=1e-9)
+    assert target == pytest.approx(result.summary.iloc[0]["fuel_l_100km"], rel=1e-15)
+    sweep = study(result, "hybrid-mass").table
+    assert sweep["is_solution"].sum() == 1 and len(sweep) == 14  # 13 steps of 50 kg + solution
+
+
+def test_solve_against_a_number_and_with_no_crossing():
+    text = scenario_yaml() + (
+        "\nstudies:\n"
+        "  - {id: ok, kind: solve, vehicle: ref-1200, field: drag_coefficient, cycle: wltc_class3b,"
+        " figure: fuel_l_100km, target: 6.0, bounds: [0.1, 0.5]}\n"
+        "  - {id: none, kind: solve, vehicle: ref-1200, field: mass_kg, cycle: wltc_class3b,"
+        " figure: fuel_l_100km, target: 20.0, bounds: [1000, 1300]}\n"
+    )
+    result = run_text(text)
+    ok = study(result, "ok").data
+    v, c = with_field(
+        result.scenario.vehicles[0], result.scenario.constants, "drag_coefficient", ok["solution"]
+    )
+    assert totals(interval_table(load_builtin("wltc"), v, c))["fuel_l_100km"] == pytest.approx(
+        6.0, rel=1e-9
+    )
+    (message,) = result.errors
+    assert message.startswith(
+        "s.yaml: studies[1] (none): field 'mass_kg': no crossing in [1000, 1300] kg: "
+        "fuel_l_100km - target is -"
+    )
+    assert message.endswith("; widen the bounds")
+
+
+def test_models_study_rows_equal_the_models_run_as_vehicles():
+    result = roadload.run_scenario(
+        roadload.load_scenario(SCENARIOS / "paper_rolling_resistance.yaml")
+    )
+    table = study(result, "rolling-models").table
+    assert table["rolling_resistance_model"].tolist() == [
+        "speed_linear",
+        "static_kinetic",
+        "constant",
+    ]
+    summary = result.summary.set_index("vehicle")
+    for model, vehicle in (("speed_linear", "ref-1200-eq3"), ("static_kinetic", "ref-1200-eq4")):
+        row = table.set_index("rolling_resistance_model").loc[model]
+        assert row["fuel_l_100km"] == summary.loc[vehicle, "fuel_l_100km"]
+    assert table.loc[1, "rolling_resistance"] == "Eq. (4): mu_s = 0.012, mu_k = 8.8e-05"
+    # Figure 16: Eq. (4) gives less rolling resistance than Eq. (3) on WLTC
+    assert table.loc[1, "work_rolling_mj"] < table.loc[0, "work_rolling_mj"]
+
+
+@pytest.mark.parametrize(
+    ("field", "message"),
+    [
+        (
+            "mass_kgs",
+            "studies[0] (s): field: unknown field 'mass_kgs': did you mean 'mass_kg'? fields a "
+            "study can vary: ",
+        ),
+        (
+            "rolling_resistance.f_r",
+            "studies[0] (s): field 'rolling_resistance.f_r': vehicle 'ref-1200' cannot vary it: "
+            "its rolling_resistance model is 'speed_linear', which has no f_r; "
+            "fields it can vary: ",
+        ),
+    ],
+)
+def test_study_errors_name_file_study_and_field(field, message):
+    text = (
+        scenario_yaml() + f"\nstudies:\n  - {{id: s, kind: sweep, field: {field}, values: [1]}}\n"
+    )
+    result = run_text(text)
+    (error,) = result.errors
+    assert error.startswith("s.yaml: " + message)
+    assert len(result.summary) == 1  # the rest of the scenario ran
+
+
+def test_invalid_study_specs_are_reported_one_by_one():
+    text = scenario_yaml() + (
+        "\nstudies:\n"
+        "  - {id: empty, kind: sweep, field: mass_kg, values: {from: 1800, to: 1200, step: 50}}\n"
+        "  - {id: neg, kind: sweep, field: mass_kg, values: [1000, -5]}\n"
+        "  - {id: odd, kind: wobble}\n"
+        "  - {id: good, kind: sweep, field: mass_kg, values: [1000]}\n"
+    )
+    result = run_text(text)
+    # specs are checked when the file is read, values when the study runs
+    assert result.errors == [
+        "s.yaml: studies[0] (empty): values: empty range: 'to' (1200) is below 'from' (1800)",
+        "s.yaml: studies[2] (odd): kind: unknown study kind 'wobble'; allowed: sweep, models, "
+        "solve, compare",
+        "s.yaml: studies[1] (neg): field 'mass_kg': value -5 is not allowed: input should be "
+        "greater than 0 (got -5.0)",
+    ]
+    assert [s.id for s in result.studies] == ["good"]
+
+
+# -- reference time series --------------------------------------------------
+
+
+@pytest.fixture
+def engine_table():
+    s = roadload.parse_scenario(scenario_yaml())
+    return interval_table(load_builtin("wltc"), s.vehicles[0], s.constants)
+
+
+def compare_scenario(write, ref: pd.DataFrame, extra: str = ""):
+    write("ref.csv", ref.to_csv(index=False))
+    return write(
+        "s.yaml",
+        scenario_yaml()
+        + "\nstudies:\n  - {id: cmp, kind: compare, vehicle: ref-1200, cycle: wltc, "
+        + f"file: ref.csv{extra}}}\n",
+    )
+
+
+def test_comparison_with_a_known_perturbation(write, engine_table):
+    t = engine_table["time_s"].to_numpy()
+    offset = np.full(t.size, 5.0)
+    offset[100] += 50.0  # one spike at t = 100 s
+    ref = pd.DataFrame(
+        {
+            "time_s": t,
+            "force_wheel_n": engine_table["force_wheel_n"] + offset,
+            "fuel_l": engine_table["fuel_cum_l"] * 1.02,  # 2 % more fuel, cumulative
+        }
+    )
+    result = roadload.run_scenario(
+        roadload.load_scenario(compare_scenario(write, ref, ", smoothing_samples: 10"))
+    )
+    assert result.errors == []
+    stats = study(result, "cmp").data["statistics"]
+    fw = stats["force_wheel_n"]
+    assert fw["mean_difference"] == pytest.approx(-(5.0 + 50.0 / t.size), rel=1e-12)
+    assert fw["rms_difference"] == pytest.approx(
+        np.sqrt((5.0**2 * (t.size - 1) + 55.0**2) / t.size), rel=1e-12
+    )
+    assert fw["max_abs_difference"] == pytest.approx(55.0, rel=1e-12)
+    assert fw["max_abs_difference_time_s"] == 100.0
+    fuel = stats["fuel_l"]
+    assert fuel["total"] == "final value"
+    # Eq. (18): (Q_ref - Q) / Q_ref = (1.02 - 1) / 1.02
+    assert fuel["diff_pct"] == pytest.approx(0.02 / 1.02 * 100, rel=1e-12)
+    table = study(result, "cmp").table
+    assert {"force_wheel_n_engine_smoothed", "force_wheel_n_reference_smoothed"} <= set(
+        table.columns
+    )
+    assert table["force_wheel_n_engine_smoothed"].iloc[20] == pytest.approx(
+        engine_table["force_wheel_n"].iloc[11:21].mean(), rel=1e-12
+    )
+
+
+def test_reference_is_interpolated_on_the_cycle_time(write, engine_table):
+    # a reference at 0.5 s steps, linear in time: interpolation is exact at the cycle's times
+    t = np.arange(0, 1800.5, 0.5)
+    ref = pd.DataFrame(
+        {"time_s": t, "speed_kmh": np.interp(t, engine_table["time_s"], engine_table["speed_kmh"])}
+    )
+    result = roadload.run_scenario(roadload.load_scenario(compare_scenario(write, ref)))
+    assert study(result, "cmp").data["statistics"]["speed_kmh"][
+        "max_abs_difference"
+    ] == pytest.approx(0, abs=1e-12)
+
+
+def test_eq21_rolling_resistance_from_transmission_torque(write, engine_table):
+    r = 0.30
+    ref = pd.DataFrame(
+        {
+            "time_s": engine_table["time_s"],
+            "force_wheel_n": engine_table["force_wheel_n"],
+            # Eq. (21): R_r = TransTrq / r_r - FwX, so TransTrq = (R_r + FwX) r_r
+            "transmission_torque_nm": (
+                engine_table["force_rolling_n"] + engine_table["force_wheel_n"]
+            )
+            * r,
+        }
+    )
+    result = roadload.run_scenario(
+        roadload.load_scenario(compare_scenario(write, ref, ", wheel_radius_m: 0.30"))
+    )
+    stats = study(result, "cmp").data["statistics"]["force_rolling_n"]
+    assert stats["max_abs_difference"] == pytest.approx(0, abs=1e-9)
+
+
+def test_reference_not_covering_the_cycle(write, engine_table):
+    ref = pd.DataFrame({"time_s": [0.0, 1000.0], "force_wheel_n": [0.0, 0.0]})
+    path = compare_scenario(write, ref)
+    result = roadload.run_scenario(roadload.load_scenario(path))
+    assert result.errors == [
+        f"{path}: studies[0] (cmp): file: {path.parent / 'ref.csv'} covers 0-1000 s, the cycle "
+        "wltc_class3b runs 0-1800 s"
+    ]
+
+
+def test_report_writes_studies_and_exits_1_on_a_study_error(tmp_path, write):
+    text = scenario_yaml() + (
+        "\nstudies:\n"
+        "  - {id: m, kind: sweep, field: mass_kg, values: [1000, 1100]}\n"
+        "  - {id: bad, kind: sweep, field: wings_m2, values: [1]}\n"
+    )
+    path = write("s.yaml", text)
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, [str(path), "-o", str(out), "-f", "csv"])
+    assert result.exit_code == 1
+    assert f"error: {path}: studies[1] (bad): field: unknown field 'wings_m2'" in result.stderr
+    folder = out / "test" / "studies"
+    assert pd.read_csv(folder / "m.csv")["mass_kg"].tolist() == [1000, 1100]
+    assert json.loads((folder / "m.json").read_text())["field"] == "mass_kg"
+    assert (out / "test" / "summary.csv").is_file()
