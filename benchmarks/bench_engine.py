@@ -13,8 +13,11 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 import roadload
 from roadload.engine import interval_columns, interval_table
+from roadload.studies import sweep_rows
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -38,6 +41,16 @@ def main() -> None:
     print(f"engine DataFrame, WLTC 3b: best {best * 1e3:.2f} ms, median {median * 1e3:.2f} ms")
     best, median = best_of(lambda: roadload.run_scenario(scenario), repeat=5, number=5)
     print(f"run_scenario paper_table1 (5 cycles + summaries): best {best * 1e3:.1f} ms")
+
+    values = np.linspace(900.0, 2400.0, 10_000)
+    best, median = best_of(
+        lambda: sweep_rows(cycle, vehicle, scenario.constants, "mass_kg", values),
+        repeat=5,
+        number=1,
+    )
+    print(
+        f"10,000-value mass sweep, WLTC 3b (target < 1 s): best {best:.3f} s, median {median:.3f} s"
+    )
 
     scenarios = sorted(str(p) for p in (ROOT / "scenarios").glob("*.yaml"))
     for formats in (["csv"], ["csv", "xlsx", "pdf"]):

@@ -257,7 +257,8 @@ def sweep_sums(
         w_net = w.sum(axis=1)
         sl = slice(lo, lo + x.shape[0])
         for name in ("work_rolling_j", "work_aero_j", "work_grade_j", "work_inertia_j"):
-            out[name][sl] = np.broadcast_to(loads[name], w.shape).sum(axis=1)
+            term = loads[name]  # 1-D when the parameter does not enter this term
+            out[name][sl] = term.sum(axis=-1) if term.ndim == 2 else term.sum()
         out["traction_work_j"][sl] = w_pos
         out["recoverable_work_j"][sl] = w_pos - w_net
         factors = tuple(np.ravel(f) if np.ndim(f) else f for f in fuel_factors(p))

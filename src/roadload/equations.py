@@ -138,7 +138,7 @@ def force_rolling_n(rolling_resistance_coefficient, mass_kg, g_m_s2):
     mass_kg : vehicle mass m [kg]
     g_m_s2 : gravitational acceleration g [m/s2]
     """
-    return rolling_resistance_coefficient * mass_kg * g_m_s2
+    return rolling_resistance_coefficient * (mass_kg * g_m_s2)
 
 
 def force_aero_n(speed_m_s, drag_coefficient, frontal_area_m2, air_density_kg_m3):
@@ -181,7 +181,7 @@ def force_inertia_n(mass_kg, gamma, accel_m_s2):
     gamma : rotating-mass factor [-]
     accel_m_s2 : acceleration a [m/s2]
     """
-    return mass_kg * gamma * accel_m_s2
+    return mass_kg * (gamma * accel_m_s2)
 
 
 def force_wheel_n(force_rolling_n, force_aero_n, force_grade_n, force_inertia_n, speed_m_s):
@@ -268,7 +268,7 @@ def work_rolling_j(force_rolling_n, dist_m, speed_m_s):
 
     W_r,i = R_r,i * delta_d * sgn(v_i)
     """
-    return force_rolling_n * dist_m * np.sign(speed_m_s)
+    return force_rolling_n * (dist_m * np.sign(speed_m_s))
 
 
 def work_aero_j(force_aero_n, dist_m):
