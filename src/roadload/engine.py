@@ -23,6 +23,7 @@ from .columns import NAMES
 from .cycles import Cycle
 from .parameters import constant_parameters, vehicle_parameters
 from .scenario import Constants, Vehicle
+from .summary import SUM_COLUMNS
 
 
 def rolling_resistance_coefficient(model: str, speed_kmh, params: dict):
@@ -233,19 +234,7 @@ def sweep_sums(
     k = kinematics(t, v_kmh)
     models = models_of(vehicle)
     n = values.size
-    out = {
-        name: np.empty(n)
-        for name in (
-            "work_rolling_j",
-            "work_aero_j",
-            "work_grade_j",
-            "work_inertia_j",
-            "traction_work_j",
-            "recoverable_work_j",
-            "fuel_l",
-            "fuel_saved_l",
-        )
-    }
+    out = {name: np.empty(n) for name in SUM_COLUMNS}
     fmax = np.empty(n)
     for lo in range(0, n, SWEEP_CHUNK):
         x = values[lo : lo + SWEEP_CHUNK, None]
