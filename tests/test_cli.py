@@ -125,3 +125,16 @@ def test_python_m_roadload_and_version():
     )
     assert out.returncode == 0
     assert out.stdout.strip() == f"roadload, version {roadload.__version__}"
+
+
+def test_reports_get_the_usual_file_modes(tmp_path):
+    # temporary files are private until renamed; the report must not stay so
+    old = os.umask(0o022)
+    try:
+        result = run(SCENARIOS / "paper_table1.yaml", "--out", tmp_path, "--format", "csv")
+    finally:
+        os.umask(old)
+    assert result.exit_code == 0
+    folder = tmp_path / "paper-table1"
+    assert folder.stat().st_mode & 0o777 == 0o755
+    assert (folder / "summary.csv").stat().st_mode & 0o777 == 0o644

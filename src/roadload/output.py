@@ -13,6 +13,21 @@ from pathlib import Path
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _chmod_default(path: Path, directory: bool) -> None:
+    """Give a temporary file or folder the mode a plain open() or mkdir() would.
+
+    mkstemp and mkdtemp create them private (0600 / 0700); a report is meant to
+    be shared like any file the user writes.
+    """
+    os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
+
+
 def safe_name(text: str, default: str = "unnamed") -> str:
     """A file or folder name from an id: no separators, no leading dot, never '..'."""
     name = _UNSAFE.sub("_", str(text)).strip("._") or default
@@ -29,6 +44,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        _chmod_default(Path(tmp), directory=False)
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
@@ -51,6 +67,7 @@ def staged_directory(target: Path) -> Iterator[Path]:
     target.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.partial-"))
     try:
+        _chmod_default(stage, directory=True)
         yield stage
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
