@@ -23,7 +23,7 @@ studies:
     values: [5.5, 10, 20, 30]
   - id: gamma-models
     kind: models
-    title: Speed-based gamma against gear-ratio gamma of the same value at 20 km/h
+    title: Gamma by Eq. (8) at 20 km/h against Eq. (7) with the same value
     rolling_resistance: [{model: speed_linear}]
     rotating_masses:
       - {model: speed_based, reference_speed_kmh: 20}

@@ -1,0 +1,666 @@
+"""The PDF report's figures: matplotlib (Agg) drawn to deterministic SVG.
+
+One function per figure. Each takes a plain ``dict`` of numpy arrays and
+labels (so a figure can be drawn in a worker process: the dict pickles
+cheaply) and returns the SVG text. The figures follow the paper
+(Sustainability 2023, 15(6), 5344):
+
+=====================  ===========================================================
+function               paper
+=====================  ===========================================================
+speed_accel            Figure 2: speed and acceleration vs time
+speed_distance         Figure 3: speed and distance travelled vs time
+work_loads             Figure 4: work of each road load per interval
+work_split             Figure 5: unrecoverable vs recoverable work per interval
+work_cumulative        Figure 6: cumulative work
+wheel_force            Figure 10 / A1-A4: longitudinal wheel force
+fuel_cumulative        Figures 11-12 / A1-A4: cumulative fuel, conventional vs hybrid
+phase_bars             the summary's per-phase consumption
+study_lines            a study's fuel consumption vs its first column (Figure 20)
+equation               a formula typeset with mathtext (Method section)
+=====================  ===========================================================
+
+Axis labels take the symbol and unit of every quantity from
+:data:`roadload.columns.COLUMNS` (:func:`axis_label`), so a unit is written
+once. The SVG is byte-identical between runs: ``svg.hashsalt`` is fixed,
+the ``Date`` metadata is left out and text is drawn as paths (no dependence
+on the fonts installed).
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.transforms import blended_transform_factory  # noqa: E402
+
+from ..columns import BY_NAME  # noqa: E402
+
+TEXT_WIDTH_IN = 170 / 25.4
+"""Width of every figure [in]: the A4 text width (210 mm - 2 x 20 mm margins)."""
+
+RC = {
+    "svg.hashsalt": "roadload",
+    "svg.fonttype": "none",
+    "font.family": "DejaVu Sans",
+    "font.size": 8.0,
+    "axes.titlesize": 8.5,
+    "axes.labelsize": 8.0,
+    "xtick.labelsize": 7.5,
+    "ytick.labelsize": 7.5,
+    "legend.fontsize": 7.5,
+    "legend.frameon": False,
+    "axes.grid": True,
+    "grid.color": "#d9d9d9",
+    "grid.linewidth": 0.5,
+    "axes.linewidth": 0.6,
+    "lines.linewidth": 0.9,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "path.simplify": True,
+    "path.simplify_threshold": 0.2,
+    "mathtext.fontset": "dejavusans",
+}
+"""matplotlib settings of every figure; ``svg.hashsalt`` makes the SVG ids fixed."""
+
+COLORS = {
+    "conventional": "#1f5fa8",
+    "hybrid": "#2e8b3d",
+    "rolling": "#8c564b",
+    "aero": "#1f77b4",
+    "grade": "#9467bd",
+    "inertia": "#d62728",
+    "traction": "#1f5fa8",
+    "recoverable": "#e07b00",
+    "speed": "#1f5fa8",
+    "accel": "#d62728",
+    "distance": "#2e8b3d",
+    "force": "#444444",
+}
+VEHICLE_COLORS = ("#1f5fa8", "#e07b00", "#2e8b3d", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+
+_SCALE = {"": 1.0, "k": 1.0e-3, "M": 1.0e-6}
+
+# -- symbols and units ---------------------------------------------------------
+
+_GREEK_TEX = {
+    "alpha": r"\alpha",
+    "gamma": r"\gamma",
+    "eta": r"\eta",
+    "mu": r"\mu",
+    "rho": r"\rho",
+    "xi": r"\xi",
+    "sum": r"\Sigma",
+}
+_GREEK_HTML = {
+    "alpha": "\u03b1",
+    "gamma": "\u03b3",
+    "eta": "\u03b7",
+    "mu": "\u03bc",
+    "rho": "\u03c1",
+    "xi": "\u03be",
+    "sum": "\u03a3",
+}
+_DELTA = {"dd": "d", "dt": "t"}
+"""Registry symbols that are a difference over the interval (Delta d, Delta t)."""
+_TOKEN = re.compile(r"([A-Za-z]+)(?:_([A-Za-z0-9,]+))?(\+)?")
+_POWER = re.compile(r"(?<=[A-Za-z])([23])(?![0-9])")
+
+
+def symbol_tokens(symbol: str) -> list[tuple[str, str, str, str]]:
+    """Split a registry symbol (``F_W,X``, ``sum W_r``, ``eta_ICE``) into parts.
+
+    Each part is ``(kind, base, sub, sup)``: kind ``"word"`` for a symbol
+    (``base`` a Greek name, a Delta quantity or Latin letters) or ``"text"``
+    for anything between symbols (``base`` holds the text).
+    """
+    out, pos = [], 0
+    for m in _TOKEN.finditer(symbol):
+        if m.start() > pos:
+            out.append(("text", symbol[pos : m.start()], "", ""))
+        out.append(("word", m.group(1), m.group(2) or "", m.group(3) or ""))
+        pos = m.end()
+    if pos < len(symbol):
+        out.append(("text", symbol[pos:], "", ""))
+    return out
+
+
+def symbol_tex(symbol: str) -> str:
+    """A registry symbol as matplotlib mathtext (``$F_{W,X}$``); '' for no symbol."""
+    if not symbol:
+        return ""
+    parts = []
+    for kind, base, sub, sup in symbol_tokens(symbol):
+        if kind == "text":
+            text = base.replace(" ", r"\,")
+            parts.append(text)
+            continue
+        if base in _GREEK_TEX:
+            tex = _GREEK_TEX[base]
+        elif base in _DELTA:
+            tex = r"\Delta " + _DELTA[base]
+        elif len(base) == 1:
+            tex = base
+        else:
+            tex = r"\mathrm{" + base + "}"
+        if sub:
+            tex += "_{" + (sub if len(sub) == 1 else r"\mathrm{" + sub + "}") + "}"
+        if sup:
+            tex += "^{" + sup + "}"
+        parts.append(tex)
+    return "$" + "".join(parts) + "$"
+
+
+def unit_text(unit: str) -> str:
+    """A registry unit for print: ``m/s2`` -> ``m/s²``, ``kg/m3`` -> ``kg/m³``."""
+    return _POWER.sub(lambda m: "\u00b2" if m.group(1) == "2" else "\u00b3", unit)
+
+
+def axis_label(column: str, text: str, prefix: str = "") -> str:
+    """``text``, the column's symbol and its unit (with an SI ``prefix``): ``Speed V [km/h]``."""
+    col = BY_NAME[column]
+    sym = symbol_tex(col.symbol)
+    return f"{text} {sym} [{prefix}{unit_text(col.unit)}]".replace("  ", " ")
+
+
+def mpl_text(text: str) -> str:
+    """User text (a vehicle name) safe for matplotlib: a ``$`` must not start mathtext."""
+    return str(text).replace("$", r"\$")
+
+
+# -- drawing helpers -----------------------------------------------------------
+
+
+def _svg(fig: Figure) -> str:
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", metadata={"Date": None})
+    return buf.getvalue()
+
+
+def _figure(height_in: float, **kwargs) -> Figure:
+    return Figure(figsize=(TEXT_WIDTH_IN, height_in), layout="constrained", **kwargs)
+
+
+def _phases(axes: Sequence, phases: Sequence[tuple[str, float, float]], label: bool = True):
+    """Shade every other phase of a cycle and name the phases at the top of the first axes."""
+    if len(phases) < 2:
+        return
+    for ax in axes:
+        for k, (_, start, end) in enumerate(phases):
+            if k % 2:
+                ax.axvspan(start, end, color="#efefef", zorder=0, lw=0)
+    if label:
+        ax = axes[0]
+        tr = blended_transform_factory(ax.transData, ax.transAxes)
+        for name, start, end in phases:
+            ax.text(
+                (start + end) / 2,
+                1.01,
+                mpl_text(name),
+                transform=tr,
+                ha="center",
+                va="bottom",
+                fontsize=7,
+                color="#555555",
+            )
+
+
+def _time_axis(ax, t: np.ndarray):
+    ax.set_xlim(float(t[0]), float(t[-1]))
+    ax.set_xlabel(axis_label("time_s", "Time"))
+
+
+# -- the figures ---------------------------------------------------------------
+
+
+def speed_accel(d: dict) -> str:
+    """Figure 2: speed and acceleration vs time (two panels, one time axis)."""
+    with matplotlib.rc_context(RC):
+        fig = _figure(3.2)
+        ax1, ax2 = fig.subplots(2, 1, sharex=True)
+        t = d["time_s"]
+        ax1.plot(t, d["speed_kmh"], color=COLORS["speed"])
+        ax1.set_ylabel(axis_label("speed_kmh", "Speed"))
+        ax1.set_ylim(bottom=0)
+        ax2.plot(t, d["accel_m_s2"], color=COLORS["accel"], lw=0.6)
+        ax2.axhline(0, color="#888888", lw=0.5)
+        ax2.set_ylabel(axis_label("accel_m_s2", "Acceleration"))
+        _phases((ax1, ax2), d["phases"])
+        _time_axis(ax2, t)
+        return _svg(fig)
+
+
+def speed_distance(d: dict) -> str:
+    """Figure 3: speed and distance travelled vs time (distance on the right axis)."""
+    with matplotlib.rc_context(RC):
+        fig = _figure(2.4)
+        ax1 = fig.subplots()
+        t = d["time_s"]
+        (l1,) = ax1.plot(t, d["speed_kmh"], color=COLORS["speed"], label="speed")
+        ax1.set_ylabel(axis_label("speed_kmh", "Speed"), color=COLORS["speed"])
+        ax1.set_ylim(bottom=0)
+        ax2 = ax1.twinx()
+        ax2.spines["right"].set_visible(True)
+        ax2.grid(False)
+        (l2,) = ax2.plot(t, d["distance_km"], color=COLORS["distance"], lw=1.4, label="distance")
+        ax2.set_ylabel(axis_label("distance_km", "Distance"), color=COLORS["distance"])
+        ax2.set_ylim(bottom=0)
+        ax1.legend(handles=[l1, l2], loc="upper left")
+        _phases((ax1,), d["phases"])
+        _time_axis(ax1, t)
+        return _svg(fig)
+
+
+def work_loads(d: dict) -> str:
+    """Figure 4: work of each road load per interval (inertia above, the others below)."""
+    with matplotlib.rc_context(RC):
+        fig = _figure(3.4)
+        ax1, ax2 = fig.subplots(2, 1, sharex=True)
+        t = d["time_s"]
+        k = _SCALE["k"]
+        ax1.plot(t, d["work_inertia_j"] * k, color=COLORS["inertia"], lw=0.6, label="inertia")
+        ax1.axhline(0, color="#888888", lw=0.5)
+        ax1.set_ylabel(axis_label("work_inertia_j", "Inertia", "k"))
+        ax1.legend(loc="upper right")
+        ax2.plot(t, d["work_rolling_j"] * k, color=COLORS["rolling"], label="rolling resistance")
+        ax2.plot(t, d["work_aero_j"] * k, color=COLORS["aero"], label="aerodynamic drag")
+        if np.any(d["work_grade_j"] != 0):
+            ax2.plot(t, d["work_grade_j"] * k, color=COLORS["grade"], label="grade")
+            ax2.set_ylabel(f"Work of the loads [k{unit_text(BY_NAME['work_aero_j'].unit)}]")
+        else:
+            ax2.set_ylabel(
+                f"{symbol_tex('W_r')}, {symbol_tex('W_a')} "
+                f"[k{unit_text(BY_NAME['work_aero_j'].unit)}]"
+            )
+        ax2.legend(loc="upper left", ncols=3)
+        _phases((ax1, ax2), d["phases"])
+        _time_axis(ax2, t)
+        return _svg(fig)
+
+
+def work_split(d: dict) -> str:
+    """Figure 5: work the powertrain supplies vs work braking could recover, per interval."""
+    with matplotlib.rc_context(RC):
+        fig = _figure(2.4)
+        ax = fig.subplots()
+        t = d["time_s"]
+        k = _SCALE["k"]
+        ax.fill_between(
+            t,
+            d["traction_work_j"] * k,
+            color=COLORS["traction"],
+            alpha=0.55,
+            lw=0,
+            label=f"unrecoverable (traction) {symbol_tex(BY_NAME['traction_work_j'].symbol)}",
+        )
+        ax.fill_between(
+            t,
+            d["recoverable_work_j"] * k,
+            color=COLORS["recoverable"],
+            alpha=0.75,
+            lw=0,
+            label=f"recoverable {symbol_tex(BY_NAME['recoverable_work_j'].symbol)}",
+        )
+        ax.set_ylim(bottom=0)
+        ax.set_ylabel(f"Work per interval [k{unit_text(BY_NAME['traction_work_j'].unit)}]")
+        ax.legend(loc="upper left")
+        _phases((ax,), d["phases"])
+        _time_axis(ax, t)
+        return _svg(fig)
+
+
+def work_cumulative(d: dict) -> str:
+    """Figure 6: cumulative traction and recoverable work, with the road loads' shares."""
+    with matplotlib.rc_context(RC):
+        fig = _figure(2.7)
+        ax = fig.subplots()
+        t = d["time_s"]
+        m = _SCALE["M"]
+        series = [
+            ("traction_work_cum_j", "traction (unrecoverable)", "traction", 1.6, "-"),
+            ("recoverable_work_cum_j", "recoverable", "recoverable", 1.6, "-"),
+            ("work_rolling_cum_j", "rolling resistance", "rolling", 0.9, "--"),
+            ("work_aero_cum_j", "aerodynamic drag", "aero", 0.9, "--"),
+            ("work_inertia_cum_j", "inertia (net)", "inertia", 0.9, ":"),
+        ]
+        if np.any(d["work_grade_cum_j"] != 0):
+            series.append(("work_grade_cum_j", "grade", "grade", 0.9, "--"))
+        for name, label, color, lw, ls in series:
+            sym = symbol_tex(BY_NAME[name].symbol)
+            ax.plot(t, d[name] * m, color=COLORS[color], lw=lw, ls=ls, label=f"{label} {sym}")
+        ax.axhline(0, color="#888888", lw=0.5)
+        ax.set_ylabel(f"Cumulative work [M{unit_text(BY_NAME['traction_work_cum_j'].unit)}]")
+        ax.legend(loc="upper left", ncols=2)
+        _phases((ax,), d["phases"])
+        _time_axis(ax, t)
+        return _svg(fig)
+
+
+def wheel_force(d: dict) -> str:
+    """Figure 10 / A1-A4: the longitudinal wheel force over the cycle."""
+    with matplotlib.rc_context(RC):
+        fig = _figure(d.get("height_in", 2.3))
+        ax = fig.subplots()
+        t = d["time_s"]
+        ax.plot(t, d["force_wheel_n"], color=COLORS["force"], lw=0.6)
+        ax.axhline(0, color="#888888", lw=0.5)
+        ax.set_ylabel(axis_label("force_wheel_n", "Wheel force"))
+        _phases((ax,), d["phases"])
+        _time_axis(ax, t)
+        return _svg(fig)
+
+
+def _fuel_marks(ax, d: dict, ends: list[int]):
+    """Mark the cumulative fuel at the phase ends, conventional and hybrid.
+
+    The values go in a block just left of and above the conventional point:
+    both curves only rise, so that corner holds no curve of this cycle.
+    """
+    for i in ends:
+        x = float(d["time_s"][i])
+        dist = float(d["distance_km"][i])
+        lines = []
+        for kind, key in (("conventional", "fuel_cum_l"), ("hybrid", "hybrid_fuel_cum_l")):
+            y = float(d[key][i])
+            per100 = y * 100.0 / dist if dist > 0 else float("nan")
+            ax.plot([x], [y], marker="o", ms=3, color=COLORS[kind], zorder=5)
+            lines.append((f"{per100:.2f} L/100 km ({y:.3f} L)", COLORS[kind]))
+        y = float(d["fuel_cum_l"][i])
+        for k, (text, color) in enumerate(reversed(lines)):
+            ax.annotate(
+                text,
+                (x, y),
+                xytext=(-3, 3 + 8.5 * k),
+                textcoords="offset points",
+                ha="right",
+                va="bottom",
+                fontsize=6.5,
+                color=color,
+                bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.85},
+                zorder=6,
+            )
+
+
+def fuel_cumulative(d: dict) -> str:
+    """Figures 11-12 / A1-A4: cumulative fuel, conventional and mild hybrid.
+
+    The phase boundaries are drawn and the values at each phase end are
+    marked (cumulative litres and the consumption from the start of the
+    cycle). With more than one phase, a left panel shows the first phase
+    in detail, as the paper's Figure 12 does for the low-speed sequence.
+    """
+    with matplotlib.rc_context(RC):
+        phases = d["phases"]
+        t = d["time_s"]
+        detail = len(phases) > 1
+        fig = _figure(d.get("height_in", 3.2))
+        if detail:
+            ax0, ax = fig.subplots(1, 2, width_ratios=(1, 2.6))
+        else:
+            ax0, ax = None, fig.subplots()
+        ends = [int(np.searchsorted(t, end, side="left")) for _, _, end in phases]
+        ends = [min(i, t.size - 1) for i in ends]
+        conv = axis_label("fuel_cum_l", "conventional")
+        hyb = axis_label("hybrid_fuel_cum_l", "mild hybrid")
+        for a in (ax0, ax) if detail else (ax,):
+            a.plot(t, d["fuel_cum_l"], color=COLORS["conventional"], lw=1.3, label=conv)
+            a.plot(t, d["hybrid_fuel_cum_l"], color=COLORS["hybrid"], lw=1.3, label=hyb)
+            a.set_ylabel(f"Cumulative fuel [{unit_text(BY_NAME['fuel_cum_l'].unit)}]")
+            a.set_xlabel(axis_label("time_s", "Time"))
+        top = float(d["fuel_cum_l"][-1])
+        ax.set_xlim(float(t[0]), float(t[-1]))
+        # room above the last point for its two lines of values
+        ax.set_ylim(bottom=min(0.0, float(d["hybrid_fuel_cum_l"].min())), top=top / 0.8)
+        for _, _, end in phases[:-1]:
+            ax.axvline(end, color="#999999", lw=0.6, ls="--")
+        _phases((ax,), phases)
+        _fuel_marks(ax, d, ends)
+        # below the axes: the values at the phase ends may be anywhere inside them
+        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncols=2)
+        if detail:
+            _, start, end = phases[0]
+            i = ends[0]
+            ax0.set_xlim(start, end)
+            ax0.set_ylim(bottom=0, top=max(float(d["fuel_cum_l"][i]), 1e-9) / 0.75)
+            ax0.set_title(f"detail: phase {mpl_text(phases[0][0])}", fontsize=7.5)
+            _fuel_marks(ax0, d, [i])
+        return _svg(fig)
+
+
+def phase_bars(d: dict) -> str:
+    """Consumption per phase and over the whole cycle, one panel per cycle.
+
+    Bars are grouped by phase; each vehicle has a colour, the conventional
+    bar is solid and the mild hybrid's hatched beside it.
+    """
+    with matplotlib.rc_context(RC):
+        panels = d["panels"]
+        ncols = 1 if len(panels) == 1 else 2
+        nrows = (len(panels) + ncols - 1) // ncols
+        fig = _figure(1.65 * nrows + 0.4)
+        axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False).ravel())
+        vehicles = d["vehicles"]
+        nv = len(vehicles)
+        width = 0.8 / (2 * nv)
+        unit = unit_text("L/100 km")
+        for ax, panel in zip(axes, panels, strict=False):
+            groups = panel["groups"]
+            x = np.arange(len(groups))
+            for k in range(nv):
+                conv = np.asarray(panel["conventional"][k], dtype=float)
+                hyb = np.asarray(panel["hybrid"][k], dtype=float)
+                off = (2 * k - nv) * width + width / 2
+                color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
+                ax.bar(x + off, conv, width, color=color, lw=0)
+                ax.bar(
+                    x + off + width,
+                    hyb,
+                    width,
+                    color="white",
+                    edgecolor=color,
+                    hatch="/////",
+                    lw=0.6,
+                )
+            ax.set_xticks(x, [mpl_text(g).replace(" ", "\n") for g in groups], fontsize=6.5)
+            ax.set_title(mpl_text(panel["title"]), loc="left")
+            ax.set_ylabel(f"Consumption [{unit}]")
+            ax.grid(axis="x", visible=False)
+        for ax in axes[len(panels) :]:
+            ax.set_visible(False)
+        handles = [
+            Patch(color=VEHICLE_COLORS[k % len(VEHICLE_COLORS)], label=v)
+            for k, v in enumerate(mpl_text(v) for v in vehicles)
+        ]
+        handles += [
+            Patch(facecolor="#777777", label="conventional"),
+            Patch(facecolor="white", edgecolor="#777777", hatch="/////", label="mild hybrid"),
+        ]
+        fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 6))
+        return _svg(fig)
+
+
+def study_lines(d: dict) -> str:
+    """A study's consumption columns vs its first column, with the solution marked."""
+    with matplotlib.rc_context(RC):
+        fig = _figure(2.8)
+        ax = fig.subplots()
+        x = np.asarray(d["x"], dtype=float)
+        for name, label, color in (
+            ("fuel_l_100km", "conventional", COLORS["conventional"]),
+            ("hybrid_fuel_l_100km", "mild hybrid", COLORS["hybrid"]),
+        ):
+            if name in d["y"]:
+                ax.plot(x, d["y"][name], marker="o", ms=2.5, color=color, label=label)
+        for level in d.get("levels", []):
+            ax.axhline(level["value"], color="#777777", lw=0.7, ls=":")
+            ax.annotate(
+                mpl_text(level["label"]),
+                (float(x.min()), level["value"]),
+                xytext=(2, 2),
+                textcoords="offset points",
+                fontsize=6.5,
+                color="#555555",
+            )
+        solution = d.get("solution")
+        if solution is not None:
+            ax.axvline(solution, color="#d62728", lw=1.0, ls="--", label="solution")
+            ax.annotate(
+                f"{solution:g}",
+                (solution, 1.0),
+                xycoords=("data", "axes fraction"),
+                xytext=(3, -10),
+                textcoords="offset points",
+                color="#d62728",
+                fontsize=7,
+            )
+        ax.set_xlabel(mpl_text(d["xlabel"]))
+        ax.set_ylabel(f"Consumption [{unit_text('L/100 km')}]")
+        ax.legend(loc="best")
+        return _svg(fig)
+
+
+def study_sweep(d: dict) -> str:
+    """Consumption against a swept field, one pair of lines per vehicle and cycle."""
+    with matplotlib.rc_context(RC):
+        fig = _figure(2.8)
+        ax = fig.subplots()
+        for k, group in enumerate(d["groups"]):
+            color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
+            x = np.asarray(group["x"], dtype=float)
+            label = mpl_text(group["label"]) if len(d["groups"]) > 1 else ""
+            ax.plot(
+                x,
+                group["conventional"],
+                marker="o",
+                ms=2.5,
+                color=color,
+                label=(label + " conventional").strip(),
+            )
+            ax.plot(
+                x,
+                group["hybrid"],
+                marker="s",
+                ms=2.5,
+                ls="--",
+                color=color,
+                label=(label + " mild hybrid").strip(),
+            )
+        ax.set_xlabel(mpl_text(d["xlabel"]))
+        ax.set_ylabel(f"Consumption [{unit_text('L/100 km')}]")
+        ax.legend(loc="best", fontsize=6.5)
+        return _svg(fig)
+
+
+def study_compare(d: dict) -> str:
+    """A signal of the engine against a reference time series (the paper's Figures 10, 15-18)."""
+    with matplotlib.rc_context(RC):
+        fig = _figure(2.4)
+        ax = fig.subplots()
+        t = np.asarray(d["t"], dtype=float)
+        ax.plot(
+            t, d["engine"], lw=0.7, color=COLORS["conventional"], label="backward-facing (roadload)"
+        )
+        ax.plot(
+            t,
+            d["reference"],
+            lw=0.7,
+            color=COLORS["recoverable"],
+            label=mpl_text(d["reference_label"]),
+        )
+        _time_axis(ax, t)
+        ax.set_ylabel(mpl_text(d["ylabel"]))
+        ax.legend(loc="upper left", fontsize=6.5)
+        return _svg(fig)
+
+
+def equation(d: dict) -> str:
+    """A formula (mathtext, ``d["tex"]`` without the dollars) as a tight SVG."""
+    # glyphs as paths: mathtext uses fonts that ship with matplotlib only
+    with matplotlib.rc_context({**RC, "mathtext.fontset": "dejavuserif", "svg.fonttype": "path"}):
+        fig = Figure(figsize=(6, 1))
+        fig.text(0, 0, "$" + d["tex"] + "$", fontsize=d.get("size", 11))
+        buf = io.StringIO()
+        fig.savefig(
+            buf,
+            format="svg",
+            bbox_inches="tight",
+            pad_inches=0.02,
+            transparent=True,
+            metadata={"Date": None},
+        )
+        return buf.getvalue()
+
+
+FIGURES: dict[str, Callable[[dict], str]] = {
+    f.__name__: f
+    for f in (
+        speed_accel,
+        speed_distance,
+        work_loads,
+        work_split,
+        work_cumulative,
+        wheel_force,
+        fuel_cumulative,
+        phase_bars,
+        study_lines,
+        study_sweep,
+        study_compare,
+        equation,
+    )
+}
+"""Every figure function by name (what a job names)."""
+
+
+def draw(job: tuple[str, dict]) -> str:
+    """Draw one job ``(figure name, data)`` to SVG text."""
+    name, data = job
+    return FIGURES[name](data)
+
+
+def draw_all(jobs: Sequence[tuple[str, dict]], workers: int = 1) -> list[str]:
+    """Draw every job, in order; with ``workers > 1`` in that many processes.
+
+    Worker processes are forked (a forked worker needs no ``__main__`` guard
+    in the calling script, and starts in milliseconds); where fork is not
+    available the jobs are drawn here, one after the other. The SVG does not
+    depend on the process that drew it, so the result is the same either way.
+    """
+    import multiprocessing
+
+    if workers <= 1 or len(jobs) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return [draw(j) for j in jobs]
+    ctx = multiprocessing.get_context("fork")
+    # the longest jobs first, so that neither worker is left with a long one at the end
+    order = sorted(range(len(jobs)), key=lambda i: _COST.get(jobs[i][0], 1.0), reverse=True)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        drawn = list(pool.map(draw, [jobs[i] for i in order], chunksize=1))
+    out = [""] * len(jobs)
+    for i, svg in zip(order, drawn, strict=True):
+        out[i] = svg
+    return out
+
+
+_COST = {
+    "fuel_cumulative": 4.0,
+    "work_loads": 4.0,
+    "speed_accel": 3.5,
+    "work_cumulative": 3.5,
+    "phase_bars": 3.0,
+    "speed_distance": 3.0,
+    "work_split": 3.0,
+    "wheel_force": 2.0,
+    "study_lines": 2.0,
+    "study_sweep": 2.0,
+    "study_compare": 2.5,
+    "equation": 0.5,
+}
+"""Relative drawing time of each figure (measured), to schedule the long ones first."""

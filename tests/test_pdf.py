@@ -1,0 +1,331 @@
+"""The PDF design-review report: archival (PDF/A-3b, attachments, reproducible bytes),
+escaping, and what a reader finds in the text.
+
+Building a PDF takes seconds, so each is built once per module: the paper's
+Table 1 scenario twice, in two separate processes started together (through
+the command line, as a user would), and a small synthetic scenario with a
+user cycle file, hostile names and studies, in this process.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+import subprocess
+import sys
+from datetime import UTC, datetime
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pypdf
+import pytest
+
+import roadload
+from roadload.exporters import pdf as pdf_exporter
+from roadload.report import report_context, write_report
+from roadload.run import StudyResult
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "scenarios" / "paper_table1.yaml"
+EPOCH = 1_700_000_000
+BUILT = datetime.fromtimestamp(EPOCH, tz=UTC)
+HOSTILE = "<b>x</b> {{ 7*7 }} $5"
+
+
+def _pages(reader: pypdf.PdfReader) -> list[str]:
+    return [page.extract_text() for page in reader.pages]
+
+
+# -- fixtures ------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def paper_pdfs(tmp_path_factory) -> list[Path]:
+    """paper_table1.yaml built by two separate processes with SOURCE_DATE_EPOCH set."""
+    env = {**os.environ, "SOURCE_DATE_EPOCH": str(EPOCH)}
+    procs, paths = [], []
+    for k in range(2):
+        out = tmp_path_factory.mktemp(f"paper{k}")
+        cmd = [sys.executable, "-m", "roadload", str(PAPER), "-o", str(out), "--format", "pdf"]
+        procs.append(subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE))
+        paths.append(out / "paper-table1" / "paper-table1.pdf")
+    for p in procs:
+        _, err = p.communicate(timeout=600)
+        assert p.returncode == 0, err.decode()
+    return paths
+
+
+@pytest.fixture(scope="module")
+def paper(paper_pdfs):
+    """The first build, read back: (reader, text of each page). Extracting is slow: once."""
+    reader = pypdf.PdfReader(paper_pdfs[0])
+    return reader, _pages(reader)
+
+
+@pytest.fixture(scope="module")
+def paper_result():
+    return roadload.run_scenario(roadload.load_scenario(PAPER))
+
+
+SYNTHETIC_YAML = """\
+scenario: synthetic
+title: "Escaping check <b>x</b> {{ 7*7 }}"
+cycles:
+  - file: cycles/ramp.csv
+    name: ramp_user
+    title: "Ramp & hill <i>user</i>"
+    phases:
+      - {name: up, start_s: 0, end_s: 40}
+      - {name: down, start_s: 40, end_s: 80}
+  - name: modal_inline
+    breakpoints: [[0, 0], [10, 30], [30, 30], [40, 0]]
+vehicles:
+  - id: hostile
+    name: "<b>x</b> {{ 7*7 }} $5"
+    mass_kg: 1300
+    drag_coefficient: 0.31
+    frontal_area_m2: 2.1
+    rotating_masses: {model: gear_ratio, overall_ratio: 12}
+    rolling_resistance: {model: static_kinetic}
+    engine_efficiency: 0.25
+    driveline_efficiency: 0.9
+    recovery_efficiency: 0.6
+    fuel: E10
+studies:
+  - {id: mass-sweep, kind: sweep, title: Mass sweep study, field: mass_kg,
+     values: {from: 1200, to: 1800, step: 200}}
+  - {id: max-mass, kind: solve, title: Solved hybrid mass study, vehicle: hostile,
+     field: mass_kg, cycle: ramp_user, figure: hybrid_fuel_l_100km, target: 5.0,
+     bounds: [500, 3000], published_value: 1650, published_source: "a made-up figure"}
+  - {id: rr-models, kind: models, title: Rolling models study}
+  - {id: vs-ref, kind: compare, title: Reference comparison study, vehicle: hostile,
+     cycle: ramp_user, file: cycles/reference.csv, source: "forward <model>"}
+"""
+
+
+def _ramp_csv() -> str:
+    t = np.arange(0, 81, 2.0)
+    v = np.where(t <= 40, t * 1.5, (80 - t) * 1.5)
+    grade = np.where(t <= 40, 3.0, -3.0)
+    rows = [f"{a:g},{b:g},{c:g}" for a, b, c in zip(t, v, grade, strict=True)]
+    return "time_s,speed_kmh,grade_pct\n" + "\n".join(rows) + "\n"
+
+
+def _reference_csv() -> str:
+    t = np.arange(0, 81, 1.0)
+    return "time_s,force_wheel_n\n" + "\n".join(f"{a:g},{300 + 2 * a:g}" for a in t) + "\n"
+
+
+def _odd_study() -> StudyResult:
+    """A study of a kind the report does not know: shown generically."""
+    masses = np.array([1200.0, 1400.0, 1600.0, 1800.0])
+    table = pd.DataFrame(
+        {
+            "mass_kg": masses,
+            "fuel_l_100km": 4.0 + masses / 1000,
+            "hybrid_fuel_l_100km": 3.5 + masses / 1000,
+        }
+    )
+    return StudyResult("odd", "future", "Odd study", table, {"note": "made up"})
+
+
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    """A scenario with a user cycle file, hostile names and three studies, built here."""
+    folder = tmp_path_factory.mktemp("synthetic")
+    (folder / "cycles").mkdir()
+    (folder / "cycles" / "ramp.csv").write_text(_ramp_csv())
+    (folder / "cycles" / "reference.csv").write_text(_reference_csv())
+    path = folder / "synthetic.yaml"
+    path.write_text(SYNTHETIC_YAML)
+    result = roadload.run_scenario(roadload.load_scenario(path))
+    assert result.errors == []
+    result.studies.append(_odd_study())
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SOURCE_DATE_EPOCH", str(EPOCH))
+        context = report_context(result)
+    out = folder / "out"
+    written = pdf_exporter.write_pdf(result, out, context)
+    assert written == [out / "synthetic.pdf"]
+    reader = pypdf.PdfReader(written[0])
+    text = "\n".join(_pages(reader))
+    return {"folder": folder, "path": path, "result": result, "reader": reader, "text": text}
+
+
+# -- archival ------------------------------------------------------------------------
+
+
+def test_two_processes_build_identical_bytes(paper_pdfs):
+    a, b = (p.read_bytes() for p in paper_pdfs)
+    assert a[:8] == b"%PDF-1.7"
+    assert a == b
+
+
+def test_dates_come_from_source_date_epoch(paper):
+    reader, pages = paper
+    text = "\n".join(pages)
+    assert reader.metadata.creation_date == BUILT
+    assert reader.metadata.modification_date == BUILT
+    assert "Built 2023-11-14 22:13:20 UTC" in text
+    for files in reader.attachments.values():
+        assert files  # the attachment dates: checked on the file specifications
+    names = reader.trailer["/Root"]["/Names"]["/EmbeddedFiles"]["/Names"]
+    for spec in names[1::2]:
+        params = spec.get_object()["/EF"]["/F"].get_object()["/Params"]
+        assert params["/CreationDate"] == "D:20231114221320Z"
+        assert params["/ModDate"] == "D:20231114221320Z"
+
+
+def test_is_pdfa_3b_with_each_attachment_listed_once(paper):
+    reader, _ = paper
+    xmp = reader.trailer["/Root"]["/Metadata"].get_object().get_data().decode()
+    assert 'xmlns:pdfaid="http://www.aiim.org/pdfa/ns/id/"' in xmp
+    assert 'pdfaid:part="3"' in xmp
+    assert 'pdfaid:conformance="B"' in xmp
+    af = [ref.idnum for ref in reader.trailer["/Root"]["/AF"]]
+    assert len(af) == len(set(af)) == 3
+
+
+def test_attachments_are_the_inputs_and_the_csv_summaries(paper, paper_result, tmp_path):
+    reader, _ = paper
+    files = {name: data[0] for name, data in reader.attachments.items()}
+    assert set(files) == {"paper_table1.yaml", "summary.csv", "summary_phases.csv"}
+    assert files["paper_table1.yaml"] == PAPER.read_bytes()
+    # the same bytes as the CSV exporter writes
+    folder = write_report(paper_result, tmp_path, ["csv"])
+    assert files["summary.csv"] == (folder / "summary.csv").read_bytes()
+    assert files["summary_phases.csv"] == (folder / "summary_phases.csv").read_bytes()
+
+
+def _rerun_matches(reader: pypdf.PdfReader, yaml_name: str, original: Path):
+    files = {name: data[0] for name, data in reader.attachments.items()}
+    scenario = roadload.parse_scenario(files[yaml_name].decode("utf-8"), original)
+    again = roadload.run_scenario(scenario)
+    # the CSVs hold repr floats, so the same engine must give the very same text: no tolerance
+    assert files["summary.csv"].decode() == again.summary.to_csv(index=False, lineterminator="\n")
+    assert files["summary_phases.csv"].decode() == again.phases.to_csv(
+        index=False, lineterminator="\n"
+    )
+    archived = pd.read_csv(io.BytesIO(files["summary.csv"]))
+    assert list(archived["cycle"]) == [c.name for c in scenario.cycles] * len(scenario.vehicles)
+
+
+def test_rerunning_the_embedded_scenario_gives_the_same_summary(paper):
+    reader, _ = paper
+    _rerun_matches(reader, "paper_table1.yaml", PAPER)
+
+
+def test_user_cycle_file_is_embedded_and_resolves_on_rerun(synthetic):
+    reader = synthetic["reader"]
+    files = {name: data[0] for name, data in reader.attachments.items()}
+    assert set(files) == {"synthetic.yaml", "cycles/ramp.csv", "summary.csv", "summary_phases.csv"}
+    assert files["cycles/ramp.csv"] == (synthetic["folder"] / "cycles" / "ramp.csv").read_bytes()
+    _rerun_matches(reader, "synthetic.yaml", synthetic["path"])
+
+
+# -- what a reader finds ---------------------------------------------------------------
+
+
+def test_summary_rows_are_printed_as_in_the_summary(paper, paper_result):
+    text = "\n".join(paper[1])
+    for row in paper_result.summary.itertuples():
+        # one line of the summary table: cycle, distance, conventional and hybrid L/100 km
+        pattern = (
+            rf"{re.escape(row.vehicle)} {re.escape(row.cycle)} {row.distance_km:.3f} "
+            rf"{row.fuel_l_100km:.2f} {row.hybrid_fuel_l_100km:.2f} {row.fuel_saving_pct:.2f}"
+        )
+        assert re.search(pattern, text), pattern
+
+
+def test_every_cycle_has_its_section_and_figures(paper, paper_result):
+    text = "\n".join(paper[1])
+    scenario = paper_result.scenario
+    assert "5 Main cycle: WLTC class 3b" in text.replace("\u00a0", " ").replace("  ", " ")
+    for cycle in scenario.cycles:
+        assert cycle.name in text
+        assert f"ref-1200 on {cycle.name}: consumption per phase" in text
+        assert f"ref-1200 on {cycle.name}: longitudinal wheel force" in text
+    for k, cycle in enumerate(scenario.cycles[1:], start=1):
+        assert f"Figure A{k}" in text, cycle.name
+
+
+def test_figures_and_tables_are_numbered_in_order(paper):
+    text = "\n".join(paper[1])
+    for kind in ("Figure", "Table"):
+        numbers = [int(n) for n in re.findall(rf"^{kind} (\d+)\. ", text, flags=re.M)]
+        assert numbers == list(range(1, len(numbers) + 1)), kind
+    assert len(re.findall(r"^Figure \d+\. ", text, flags=re.M)) == 16
+
+
+def test_contents_gives_the_pages_of_the_sections(paper):
+    pages = [p.replace("\u00a0", " ") for p in paper[1]]
+    toc = pages[0]
+    for title in ("Summary", "Method", "Appendix: other cycles"):
+        m = re.search(rf"^(\d)\s+{re.escape(title)}[ .]*?(\d+)$", toc, flags=re.M)
+        assert m, title
+        number, page = m.group(1), int(m.group(2))
+        # the running header names the section on the page it starts on
+        heading = re.compile(rf"^{number}\s+{re.escape(title)}$", flags=re.M)
+        assert heading.search(pages[page - 1]), (title, page)
+        assert not any(heading.search(p) for p in pages[1 : page - 1]), title
+
+
+def test_pages_are_numbered_with_a_running_header(paper):
+    n = len(paper[1])
+    for i, text in enumerate(paper[1]):
+        assert f"Page {i + 1} of {n}" in text
+        if i:
+            assert "Table 1 vehicle over WLTC class 3b and the Appendix A cycles" in text
+
+
+def test_yaml_text_is_escaped_not_interpreted(synthetic):
+    text = synthetic["text"]
+    assert HOSTILE in text
+    assert "Escaping check <b>x</b> {{ 7*7 }}" in text
+    assert "Ramp & hill <i>user</i>" in text
+    assert synthetic["reader"].metadata.title == "Escaping check <b>x</b> {{ 7*7 }}"
+
+
+def test_studies_are_shown_with_tables_figures_and_the_solution(synthetic):
+    text = re.sub(r"\s+", " ", synthetic["text"])
+    studies = {s.id: s for s in synthetic["result"].studies}
+    assert (
+        "Mass sweep study: consumption, conventional and mild hybrid, against vehicle mass" in text
+    )
+    assert "Mass sweep study: figures at each value of vehicle mass" in text
+    solution = studies["max-mass"].data["solution"]
+    assert f"Solution {solution:.1f} kg" in text
+    assert f"solution mass_kg = {solution:.1f} kg" in text
+    assert "Published value 1650 kg (a made-up figure)" in text
+    assert "Rolling models study: the same vehicle under each model" in text
+    assert "Eq. (4): mu_s = 0.012, mu_k = 8.8e-05" in text
+    assert "Reference comparison study: differences, backward-facing minus reference" in text
+    assert "Source forward <model>" in text  # escaped, shown literally
+    # a kind the report does not know: its rows and a figure, generically
+    assert "Odd study: the study's rows" in text and "Odd study: consumption against" in text
+
+
+def test_only_the_equations_that_apply_are_shown(synthetic, paper):
+    synthetic_text = synthetic["text"]
+    paper_text = "\n".join(paper[1])
+    # the synthetic vehicle uses Eq. (4) and (7), the paper's Eq. (3), (8) and (22)
+    assert "static and kinetic coefficients" in synthetic_text
+    assert "from the overall ratio" in synthetic_text
+    assert "so γ stays finite near standstill" not in synthetic_text
+    assert "so γ stays finite near standstill" in paper_text
+    assert "from the overall ratio" not in paper_text
+    # no references in the synthetic scenario: no Eq. (18)
+    assert "difference of the estimate Q_a" not in synthetic_text
+
+
+def test_formatting_of_numbers_and_symbols():
+    assert pdf_exporter.fmt(-0.001, "L/100 km") == "0.00"
+    assert pdf_exporter.fmt(float("nan"), "%") == "\u2013"
+    assert pdf_exporter.fmt(6.2031, "L/100 km") == "6.20"
+    assert str(pdf_exporter.fmt_parameter(8.8e-5)) == "8.8 \u00d7 10<sup>-5</sup>"
+    assert str(pdf_exporter.symbol_html("F_W,X")) == (
+        '<span class="sym"><i>F</i><sub>W,X</sub></span>'
+    )
+    assert pdf_exporter.unit_html("kg/m3") == "kg/m\u00b3"
