@@ -1,0 +1,145 @@
+"""Reading the workbook back: which engine value every formula cell must show.
+
+Reads are cached by path (the files of a test module do not change once written),
+since parsing a 250 000-cell workbook with openpyxl takes seconds.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from pathlib import Path
+
+import openpyxl
+
+from roadload.exporters.workbook import DATA_FIRST_ROW, DATA_NAME_ROW, FIXED_SHEETS
+from roadload.run import ScenarioResult
+
+REL_TOL = 1e-9
+"""Relative tolerance: LibreOffice and numpy both compute in IEEE doubles, but may
+order a sum differently (numpy's pairwise sum, LibreOffice's compensated SUM) or
+snap a near-cancelling difference to 0; that costs ~1e-13 relative, far below
+1e-9, while any difference in the method (a wrong term, row or parameter) is
+larger than 1e-6 relative."""
+ABS_TOL = 1e-9
+"""Absolute tolerance near 0 (e.g. cumulative inertia work back at ~0 J when the car
+stops, where a relative tolerance is meaningless)."""
+
+
+def close(got, want: float) -> bool:
+    """A cell's value equals the engine's: within the tolerances, NaN shown as #N/A."""
+    if not math.isfinite(want):
+        return got in ("#N/A", "#NUM!", "#DIV/0!")
+    if isinstance(got, bool) or not isinstance(got, int | float):
+        return False
+    return math.isclose(float(got), want, rel_tol=REL_TOL, abs_tol=ABS_TOL)
+
+
+@functools.lru_cache(maxsize=16)
+def formula_cells(path: Path) -> dict[tuple[str, str], str]:
+    """{(sheet, coordinate): formula} of every formula cell of a workbook."""
+    wb = openpyxl.load_workbook(path, read_only=True)
+    out = {}
+    try:
+        for ws in wb.worksheets:
+            for row in ws.iter_rows():
+                for cell in row:
+                    if cell.data_type == "f":
+                        out[(ws.title, cell.coordinate)] = cell.value
+    finally:
+        wb.close()
+    return out
+
+
+@functools.lru_cache(maxsize=16)
+def values(path: Path) -> dict[str, list[list]]:
+    """Every sheet's cell values as openpyxl data_only reads them (cached values)."""
+    wb = openpyxl.load_workbook(path, read_only=True, data_only=True)
+    try:
+        return {ws.title: [list(r) for r in ws.iter_rows(values_only=True)] for ws in wb.worksheets}
+    finally:
+        wb.close()
+
+
+def _coord(row: int, col: int) -> str:
+    return f"{openpyxl.utils.get_column_letter(col + 1)}{row + 1}"
+
+
+def expected_values(sheets: dict[str, list[list]], result: ScenarioResult) -> dict:
+    """{(sheet, coordinate): engine value} of every computed cell, found from the labels.
+
+    Data sheets are recognised by their title row (vehicle id in B1, cycle in
+    F1) and their column names; the Summary by its 'vehicle' header rows.
+    """
+    out = {}
+    summary = {(r["vehicle"], r["cycle"]): r for r in result.summary.to_dict(orient="records")}
+    phases = {
+        (r["vehicle"], r["cycle"], r["phase"]): r for r in result.phases.to_dict(orient="records")
+    }
+    for title, rows in sheets.items():
+        if title in FIXED_SHEETS and title != "Summary":
+            continue
+        if title == "Summary":
+            r = 0
+            while r < len(rows):
+                head = rows[r]
+                if head and head[0] == "vehicle":
+                    names = [str(x) if x is not None else "" for x in head]
+                    r += 4
+                    while r < len(rows) and rows[r] and rows[r][0] is not None:
+                        rec = dict(zip(names, rows[r], strict=False))
+                        if "phase" in names:
+                            figures = phases[(rec["vehicle"], rec["cycle"], rec["phase"])]
+                        else:
+                            figures = summary[(rec["vehicle"], rec["cycle"])]
+                        for j, name in enumerate(names):
+                            if name in figures and name not in ("vehicle", "cycle", "phase"):
+                                want = figures[name]
+                                if isinstance(want, float):
+                                    out[(title, _coord(r, j))] = want
+                        r += 1
+                r += 1
+            continue
+        vehicle, cycle = rows[0][1], rows[0][5]
+        table = result.table(vehicle, cycle)
+        names = rows[DATA_NAME_ROW]
+        for j, name in enumerate(names):
+            if name not in table.columns or name == "phase":
+                continue
+            col = table[name].to_numpy(dtype=float)
+            for i, v in enumerate(col):
+                out[(title, _coord(DATA_FIRST_ROW + i, j))] = float(v)
+    return out
+
+
+def cell(sheets: dict[str, list[list]], sheet: str, coord: str):
+    """The value at ``coord`` of a sheet read by :func:`values`."""
+    col_letters = "".join(ch for ch in coord if ch.isalpha())
+    row = int(coord[len(col_letters) :]) - 1
+    col = openpyxl.utils.column_index_from_string(col_letters) - 1
+    rows = sheets[sheet]
+    if row >= len(rows) or col >= len(rows[row]):
+        return None
+    return rows[row][col]
+
+
+def mismatches(path_formulas: Path, path_values: Path, result: ScenarioResult, limit=10):
+    """Formula cells of ``path_formulas`` whose value in ``path_values`` is not the engine's.
+
+    Returns (number of formula cells checked, list of mismatches); a formula cell
+    without a known engine value is a mismatch too.
+    """
+    formulas = formula_cells(path_formulas)
+    sheets = values(path_values)
+    want = expected_values(values(path_formulas), result)
+    bad = []
+    for key, formula in formulas.items():
+        got = cell(sheets, *key)
+        if key not in want:
+            # an empty phase's SUM(0) or a literal formula would land here
+            bad.append((key, formula, got, "no engine value known for this cell"))
+        elif not close(got, want[key]):
+            bad.append((key, formula, got, want[key]))
+    return len(formulas), bad[:limit] + (
+        [f"... {len(bad) - limit} more"] if len(bad) > limit else []
+    )

@@ -1,0 +1,544 @@
+"""The Excel workbook (issue 4): live formulas that are the method, cached values that
+every reader shows, text that stays text, deterministic bytes.
+
+The LibreOffice tests recalculate every workbook of this module in one headless
+run (module-scoped fixture), with a profile that forces recalculation on load.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import openpyxl
+import pandas as pd
+import pytest
+import xlsxwriter
+
+import roadload
+from _workbook_helpers import close, formula_cells, mismatches, values
+from lo_recalc import recalculate, require_soffice
+from roadload import columns
+from roadload.errors import ExportError
+from roadload.exporters import workbook as wbmod
+from roadload.exporters.workbook import DATA_FIRST_ROW, defined_names, sheet_names, write_workbook
+from roadload.report import report_context, write_report
+from roadload.run import StudyResult
+
+ROOT = Path(__file__).resolve().parents[1]
+EPOCH = "1700000000"  # 2023-11-14T22:13:20Z
+EPOCH_ISO = "2023-11-14T22:13:20Z"
+
+WEIRD_YAML = r"""
+scenario: "=weird"
+title: '=HYPERLINK("http://example.invalid","click")'
+description: "+1+2"
+cycles:
+  - name: "=cmd|' /C calc'!A0"
+    title: "@SUM(1,2)"
+    breakpoints: [[0, 0], [10, 36], [25, 36], [40, 0], [45, 0]]
+    phases:
+      - {name: "-2+3", start_s: 0, end_s: 25}
+      - {name: "+A1", start_s: 25, end_s: 45}
+  - name: "hill[1]"
+    breakpoints: [[0, 0], [20, 50], [30, 50], [50, 0]]
+vehicles:
+  - id: a-very-long-vehicle-identifier-number-one
+    name: "=1+1"
+    mass_kg: 1100
+    drag_coefficient: 0.30
+    frontal_area_m2: 2.0
+    engine_efficiency: 0.24
+    driveline_efficiency: 0.92
+    recovery_efficiency: 0.65
+    fuel: {name: "@fuel", density_kg_m3: 750, gcv_mj_kg: 46, source: '=WEBSERVICE("x")'}
+  - id: a-very-long-vehicle-identifier-number-two
+    inherits: a-very-long-vehicle-identifier-number-one
+    name: "-A1"
+    mass_kg: 1150
+    rolling_resistance: {model: constant, f_r: 0.011}
+  - id: "x/y"
+    inherits: a-very-long-vehicle-identifier-number-one
+    mass_kg: 1200
+    rotating_masses: {model: gear_ratio, overall_ratio: 12}
+  - id: "x:y"
+    inherits: a-very-long-vehicle-identifier-number-one
+    mass_kg: 1250
+    rotating_masses: {model: constant, gamma: 1.1}
+  - id: Car
+    inherits: a-very-long-vehicle-identifier-number-one
+    mass_kg: 1300
+    drag_coefficient: 0.33
+    rolling_resistance: {model: static_kinetic, mu_s: 0.012, mu_k: 8.8e-5}
+  - id: car
+    inherits: a-very-long-vehicle-identifier-number-one
+    mass_kg: 1350
+  - id: "o'neil"
+    inherits: a-very-long-vehicle-identifier-number-one
+    mass_kg: 1400
+  - id: "1200"
+    inherits: a-very-long-vehicle-identifier-number-one
+    mass_kg: 1450
+  - id: "R1C1"
+    inherits: a-very-long-vehicle-identifier-number-one
+    mass_kg: 1500
+  - id: coast-down
+    inherits: a-very-long-vehicle-identifier-number-one
+    road_load: {f0_lbf: 30.0, f1_lbf_per_mph: 0.2, f2_lbf_per_mph2: 0.02}
+references:
+  - {vehicle: car, cycle: "hill[1]", fuel_l_100km: 5.0, source: "=evil()"}
+"""
+INJECTED = [
+    '=HYPERLINK("http://example.invalid","click")',
+    "+1+2",
+    "@SUM(1,2)",
+    "-2+3",
+    "+A1",
+    "=1+1",
+    "-A1",
+    "@fuel",
+    '=WEBSERVICE("x")',
+    "=evil()",
+    "=cmd|' /C calc'!A0",
+]
+"""Text from WEIRD_YAML that a careless writer would turn into formulas."""
+
+
+@pytest.fixture(scope="module")
+def epoch():
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SOURCE_DATE_EPOCH", EPOCH)
+        yield
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    weird_file = tmp_path_factory.mktemp("scenario") / "weird.yaml"
+    weird_file.write_text(WEIRD_YAML, encoding="utf-8")
+    paper = roadload.load_scenario(ROOT / "scenarios" / "paper_table1.yaml")
+    hill = roadload.load_scenario(ROOT / "scenarios" / "hill_variants.yaml")
+    weird = roadload.load_scenario(weird_file)
+    return {
+        "paper": roadload.run_scenario(paper),
+        "hill": roadload.run_scenario(hill),
+        "weird": roadload.run_scenario(weird),
+    }
+
+
+def _edited_result(result, old: str, new: str):
+    scenario = result.scenario
+    assert old in scenario.text
+    return roadload.run_scenario(
+        roadload.parse_scenario(scenario.text.replace(old, new), scenario.path)
+    )
+
+
+def _set_parameter(src: Path, dst: Path, name: str, value: float) -> None:
+    """Copy a workbook, changing the Parameters cell behind a defined name.
+
+    Only that cell's XML changes: every other cell keeps its (now stale) cached
+    value, so only a real recalculation can give the new figures.
+    """
+    wb = openpyxl.load_workbook(src, read_only=True)
+    dest = wb.defined_names[name].attr_text  # e.g. Parameters!$F$9
+    wb.close()
+    sheet, coord = dest.split("!")
+    assert sheet == "Parameters"
+    coord = coord.replace("$", "")
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
+        sheet_xml = _sheet_xml_path(zin, "Parameters")
+        for info in zin.infolist():
+            data = zin.read(info.filename)
+            if info.filename == sheet_xml:
+                text = data.decode("utf-8")
+                pattern = re.compile(rf'(<c r="{coord}"[^>]*><v>)[^<]*(</v></c>)')
+                text, n = pattern.subn(rf"\g<1>{value!r}\g<2>", text)
+                assert n == 1, f"cell {coord} not found in {sheet_xml}"
+                data = text.encode("utf-8")
+            zout.writestr(info, data)
+
+
+def _sheet_xml_path(z: zipfile.ZipFile, title: str) -> str:
+    book = z.read("xl/workbook.xml").decode()
+    rels = z.read("xl/_rels/workbook.xml.rels").decode()
+    rid = re.search(rf'<sheet name="{title}" sheetId="\d+" r:id="(rId\d+)"', book).group(1)
+    target = re.search(rf'<Relationship Id="{rid}" Type="[^"]+" Target="([^"]+)"', rels).group(1)
+    return "xl/" + target
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory, results, epoch):
+    """Every workbook of the module, as written: {key: (result, path)}."""
+    base = tmp_path_factory.mktemp("written")
+    out = {}
+    for key, result in results.items():
+        (path,) = write_workbook(result, base / key, report_context(result))
+        out[key] = (result, path)
+    paper_result, paper_path = out["paper"]
+    for key, name, old, new, value in (
+        ("paper_mass", "ref_1200_mass_kg", "mass_kg: 1200", "mass_kg: 1500", 1500.0),
+        (
+            "paper_cd",
+            "ref_1200_drag_coefficient",
+            "drag_coefficient: 0.30",
+            "drag_coefficient: 0.25",
+            0.25,
+        ),
+    ):
+        dst = base / f"{key}.xlsx"
+        _set_parameter(paper_path, dst, name, value)
+        out[key] = (_edited_result(paper_result, old, new), dst)
+    # a control: a formula whose cached value is wrong; recalculation must fix it
+    sentinel = base / "sentinel.xlsx"
+    wb = xlsxwriter.Workbook(str(sentinel))
+    wb.add_worksheet().write_formula(0, 0, "=1+1", None, 5)
+    wb.close()
+    out["sentinel"] = (None, sentinel)
+    return out
+
+
+@pytest.fixture(scope="module")
+def recalculated(written, tmp_path_factory):
+    """Every workbook recalculated by LibreOffice (one run): {key: path}."""
+    require_soffice()
+    files = [path for _, path in written.values()]
+    copies = recalculate(files, tmp_path_factory.mktemp("recalculated"))
+    return {key: copies[path] for key, (_, path) in written.items()}
+
+
+# -- LibreOffice: the formulas are the method ------------------------------------------
+
+
+def test_profile_forces_recalculation(recalculated):
+    # without the profile LibreOffice would keep the stored 5
+    wb = openpyxl.load_workbook(recalculated["sentinel"], data_only=True)
+    assert wb.active["A1"].value == 2
+
+
+@pytest.mark.parametrize("key", ["paper", "hill", "weird"])
+def test_every_formula_recalculates_to_the_engine(written, recalculated, key):
+    result, path = written[key]
+    n, bad = mismatches(path, recalculated[key], result)
+    expected_min = sum(len(t) for t in result.tables.values()) * 30  # 30 formula columns
+    assert n >= expected_min
+    assert not bad, bad
+
+
+@pytest.mark.parametrize("key", ["paper_mass", "paper_cd"])
+def test_live_edit_of_a_parameter(written, recalculated, key):
+    """Mass (or C_D) changed in the Parameters sheet: everything follows, the Summary too."""
+    edited_result, edited_path = written[key]
+    original_result, original_path = written["paper"]
+    # the edit changes the answer (otherwise this test could not fail)
+    before = original_result.summary["fuel_l"].to_numpy()
+    after = edited_result.summary["fuel_l"].to_numpy()
+    assert np.all(np.abs(after / before - 1) > 1e-3)
+    # every formula cell, the Summary's included, equals the engine run with the edit
+    n, bad = mismatches(original_path, recalculated[key], edited_result)
+    assert n > 0
+    assert not bad, bad
+    summary = values(recalculated[key])["Summary"]
+    fuel_col = summary[4].index("fuel_l")
+    got = [row[fuel_col] for row in summary[8 : 8 + len(after)]]
+    assert all(close(g, w) for g, w in zip(got, after, strict=True))
+
+
+# -- readers that do not recalculate ------------------------------------------------
+
+
+def test_cached_values_are_the_engine(written):
+    """openpyxl data_only: every formula cell's stored value is the engine's (never 0)."""
+    for key in ("paper", "hill", "weird"):
+        result, path = written[key]
+        n, bad = mismatches(path, path, result)
+        assert n > 0
+        assert not bad, (key, bad)
+
+
+@pytest.mark.parametrize("engine", ["openpyxl", "calamine"])
+def test_pandas_reads_the_engine_numbers(written, engine):
+    result, path = written["paper"]
+    df = pd.read_excel(path, sheet_name="Summary", header=4, engine=engine, nrows=3 + 5)
+    df = df.iloc[3:].reset_index(drop=True)
+    for name in ("distance_km", "fuel_l", "fuel_l_100km", "hybrid_fuel_l_100km", "diff_pct"):
+        got = df[name].astype(float).to_numpy()
+        want = result.summary[name].to_numpy(dtype=float)
+        # as written, cached values are repr-exact; NaN (no reference) is an empty cell
+        np.testing.assert_allclose(got, want, rtol=1e-12, equal_nan=True)
+    sheet = "ref-1200 wltc_class3b"
+    table = pd.read_excel(path, sheet_name=sheet, header=1, engine=engine).iloc[3:]
+    want = result.table("ref-1200", "wltc_class3b")
+    assert len(table) == len(want)
+    for name in columns.NAMES:
+        np.testing.assert_allclose(
+            table[name].astype(float).to_numpy(), want[name].to_numpy(), rtol=1e-12, atol=0
+        )
+    assert list(table["phase"]) == list(want["phase"].astype(str))
+
+
+def test_calamine_reads_the_engine_numbers(written):
+    from python_calamine import CalamineWorkbook
+
+    result, path = written["hill"]
+    book = CalamineWorkbook.from_path(str(path))
+    for (vehicle, cycle), want in result.tables.items():
+        rows = None
+        for name in book.sheet_names:
+            candidate = book.get_sheet_by_name(name).to_python()
+            if candidate[0][1] == vehicle and candidate[0][5] == cycle:
+                rows = candidate
+                break
+        assert rows is not None, (vehicle, cycle)
+        names = rows[1]
+        data = rows[DATA_FIRST_ROW:]
+        for j, name in enumerate(names):
+            if name in columns.NAMES:
+                got = np.array([r[j] for r in data], dtype=float)
+                np.testing.assert_allclose(got, want[name].to_numpy(), rtol=1e-12)
+
+
+# -- text stays text ------------------------------------------------------------
+
+
+def test_yaml_text_is_never_a_formula(written, recalculated):
+    result, path = written["weird"]
+    formulas = formula_cells(path)
+    # no formula is the text, and none carries the text's functions
+    for text in INJECTED:
+        assert not any(f.lstrip("=") == text.lstrip("=") for f in formulas.values()), text
+    # (a sheet name in a formula is quoted text: 'car =cmd|'' /C calc''!A0'!A6)
+    code = [re.sub(r"'(?:[^']|'')*'!", "", f) for f in formulas.values()]
+    assert any("SUM(" in f for f in code)
+    for word in ("HYPERLINK", "WEBSERVICE", "evil", "cmd"):
+        assert not any(word in f for f in code), word
+    for p in (path, recalculated["weird"]):
+        found = set()
+        wb = openpyxl.load_workbook(p, read_only=True)
+        for ws in wb.worksheets:
+            for row in ws.iter_rows():
+                for c in row:
+                    if c.value in INJECTED:
+                        assert c.data_type == "s", (p.name, ws.title, c.coordinate, c.value)
+                        found.add(c.value)
+        wb.close()
+        # the cycle name is sanitised in sheet names but kept as text in the cells
+        assert found == set(INJECTED), set(INJECTED) - found
+
+
+# -- names ----------------------------------------------------------------------
+
+EXCEL_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.]*$")
+
+
+def test_sheet_names_valid_and_unique(written):
+    result, path = written["weird"]
+    wb = openpyxl.load_workbook(path, read_only=True)
+    titles = wb.sheetnames
+    wb.close()
+    assert len(titles) == 3 + len(result.tables)
+    assert len({t.casefold() for t in titles}) == len(titles)
+    for t in titles:
+        assert 0 < len(t) <= 31 and not re.search(r"[\[\]:*?/\\]", t), t
+        assert not t.startswith("'") and not t.endswith("'"), t
+
+
+def test_sheet_names_collide_after_shortening():
+    long = "v" * 40
+    names = sheet_names([(long + "1", "c"), (long + "2", "c"), ("Car", "x"), ("car", "x")])
+    assert names == ["v" * 31, "v" * 29 + "~2", "Car x", "car x~2"]
+    assert sheet_names([("a/b", "c"), ("a:b", "c")]) == ["a_b c", "a_b c~2"]
+
+
+def test_defined_names_valid_and_unique(written):
+    ids = ["ref-1200", "1200", "AB12", "R1C1", "x/y", "x:y", "Car", "car", "===", "g"]
+    names = defined_names(ids)
+    flat = [n for per in names.values() for n in per.values()]
+    assert len({n.casefold() for n in flat}) == len(flat)
+    assert all(EXCEL_NAME.match(n) and "_" in n for n in flat)
+    assert not {n.casefold() for n in flat} & {"g_m_s2", "air_density_kg_m3"}
+    assert names["ref-1200"]["mass_kg"] == "ref_1200_mass_kg"
+    # the workbook's names point at the Parameters sheet and the formulas read them
+    result, path = written["paper"]
+    wb = openpyxl.load_workbook(path, read_only=True)
+    assert wb.defined_names["ref_1200_mass_kg"].attr_text.startswith("Parameters!$F$")
+    assert wb.defined_names["g_m_s2"].attr_text.startswith("Parameters!$F$")
+    ws = wb["ref-1200 wltc_class3b"]
+    head = [c.value for c in next(ws.iter_rows(min_row=2, max_row=2))]
+    row = [c.value for c in next(ws.iter_rows(min_row=8, max_row=8))]
+    wb.close()
+    aero = row[head.index("force_aero_n")]
+    assert aero == (
+        "=0.5*air_density_kg_m3*ref_1200_drag_coefficient*ref_1200_frontal_area_m2*C8^2"
+    )
+
+
+# -- layout, print setup, charts -------------------------------------------------
+
+
+def test_layout_formats_and_print_setup(written):
+    result, path = written["paper"]
+    wb = openpyxl.load_workbook(path)  # full mode: page setup and number formats
+    assert wb.sheetnames[:3] == ["About", "Parameters", "Summary"]
+    ws = wb["ref-1200 us06"]
+    assert ws.freeze_panes == f"B{DATA_FIRST_ROW + 1}"
+    for j, col in enumerate(columns.COLUMNS):
+        c = ws.cell(row=DATA_FIRST_ROW + 2, column=j + 1)
+        assert c.number_format == col.number_format, col.name
+        assert ws.cell(row=2, column=j + 1).value == col.name
+        assert ws.cell(row=4, column=j + 1).value == (col.unit or None)
+        assert ws.cell(row=5, column=j + 1).value == (col.equation or None)
+        is_formula = isinstance(c.value, str) and c.value.startswith("=")
+        assert is_formula == (col.formula is not None or col.model is not None), col.name
+    for title in wb.sheetnames:
+        sheet = wb[title]
+        assert sheet.page_setup.orientation == "landscape", title
+        assert sheet.sheet_properties.pageSetUpPr.fitToPage, title
+        assert sheet.print_area, title
+    # the data sheets print their charts, not 1800 rows
+    assert "!$AJ$1:" in ws.print_area
+    wb.close()
+    with zipfile.ZipFile(path) as z:
+        charts = [n for n in z.namelist() if re.match(r"xl/charts/chart\d+\.xml$", n)]
+        assert len(charts) == 3 * len(result.tables)
+        xml = z.read(charts[-1]).decode()
+    # the last chart is cumulative fuel on the formula columns of the last sheet
+    assert "'ref-1200 artemis_urban'!$AF$6" in xml and "$AG$6" in xml
+
+
+def test_parameters_sheet_lists_every_engine_input(written):
+    result, path = written["hill"]
+    sheet = values(path)["Parameters"]
+    fields = [row[4] for row in sheet]
+    for p in (*wbmod.VEHICLE_PARAMETERS, *wbmod.CONSTANT_PARAMETERS):
+        assert p.name in fields
+    row = sheet[fields.index("mu_s")]
+    # only base-eq4 uses Eq. (4): the others leave the cell empty
+    assert row[5:9] == [None, None, None, 0.012]
+    row = sheet[fields.index("g_m_s2")]
+    assert row[5] == 9.81
+
+
+def test_about_sheet(written):
+    result, path = written["hill"]
+    text = "\n".join(str(c) for row in values(path)["About"] for c in row if c is not None)
+    ctx = report_context(result)
+    for item in ctx["inputs"]:
+        assert item["sha256"] in text and item["file"] in text
+    assert roadload.__version__ in text
+    for eq in ("Eq. 12", "Eq. 15", "Eq. 17", "Eq. 18", "Eq. 20"):
+        assert eq in text
+    assert "trapezoid" in text
+
+
+# -- studies --------------------------------------------------------------------
+
+
+def test_studies_sheet_holds_values(tmp_path, results, epoch):
+    result = results["weird"]
+    study = StudyResult(
+        id="mass-sweep",
+        kind="sweep",
+        title="=Mass sweep",
+        table=pd.DataFrame(
+            {
+                "mass_kg": [1000.0, 1200.0, 1400.0],
+                "fuel_l_100km": [5.5, float("nan"), 6.5],
+                "label": ["light", "=2+2", "heavy"],
+                "converged": [True, False, True],
+            }
+        ),
+        data={"parameter": "mass_kg", "values": [1000, 1200, 1400]},
+    )
+    result.studies = [study]
+    try:
+        (path,) = write_workbook(result, tmp_path, report_context(result))
+    finally:
+        result.studies = []
+    (plain,) = write_workbook(result, tmp_path / "plain", report_context(result))
+    assert "Studies" not in openpyxl.load_workbook(plain, read_only=True).sheetnames
+    wb = openpyxl.load_workbook(path)
+    ws = wb["Studies"]
+    rows = [[c.value for c in row] for row in ws.iter_rows()]
+    cells = [c for row in ws.iter_rows() for c in row if c.value is not None]
+    assert not [c for c in cells if c.data_type == "f"]
+    assert any("values, not formulas" in str(v) for row in rows for v in row)
+    head = next(i for i, r in enumerate(rows) if r[:2] == ["mass_kg", "fuel_l_100km"])
+    assert rows[head + 1][:4] == [1000, 5.5, "light", True]
+    assert rows[head + 2][:4] == [1200, None, "=2+2", False]
+    assert ws.cell(row=head + 3, column=3).data_type == "s"
+    assert any(r[0] == "=Mass sweep" for r in rows)
+
+
+# -- reproducible, atomic, loud on what it cannot write ----------------------------------
+
+
+def test_byte_identical_with_source_date_epoch(tmp_path, results, monkeypatch):
+    result = results["weird"]
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", EPOCH)
+    (a,) = write_workbook(result, tmp_path / "a", report_context(result))
+    (b,) = write_workbook(result, tmp_path / "b", report_context(result))
+    assert a.read_bytes() == b.read_bytes()
+    with zipfile.ZipFile(a) as z:
+        core = z.read("docProps/core.xml").decode()
+    assert EPOCH_ISO in core
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", str(int(EPOCH) + 86400))
+    (c,) = write_workbook(result, tmp_path / "c", report_context(result))
+    assert c.read_bytes() != a.read_bytes()
+
+
+def test_report_writes_the_workbook(tmp_path, results, monkeypatch):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", EPOCH)
+    folder = write_report(results["weird"], tmp_path, formats=("xlsx",))
+    assert sorted(p.name for p in folder.iterdir()) == ["weird.xlsx"]
+
+
+def test_model_without_formula_is_an_error(tmp_path, results, monkeypatch):
+    rolling = dict(columns.MODEL_FORMULAS["rolling_resistance"])
+    del rolling["speed_linear"]
+    monkeypatch.setitem(columns.MODEL_FORMULAS, "rolling_resistance", rolling)
+    with pytest.raises(ExportError, match="speed_linear"):
+        write_workbook(results["paper"], tmp_path, report_context(results["paper"]))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_engine_model_the_formulas_do_not_reproduce_is_an_error(tmp_path, results):
+    """The engine computed a column some other way: export refuses to freeze it."""
+    result = results["weird"]
+    key = next(iter(result.tables))
+    original = result.tables[key]
+    changed = original.copy()
+    changed["force_aero_n"] = changed["force_aero_n"] * 1.01
+    result.tables[key] = changed
+    try:
+        with pytest.raises(ExportError, match="force_aero_n"):
+            write_workbook(result, tmp_path, report_context(result))
+    finally:
+        result.tables[key] = original
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_parameter_no_formula_reads_is_an_error(tmp_path, results, monkeypatch):
+    real = wbmod.vehicle_parameters
+
+    def with_coastdown(vehicle):
+        return {**real(vehicle), "f0_n": 120.0}
+
+    monkeypatch.setattr(wbmod, "vehicle_parameters", with_coastdown)
+    with pytest.raises(ExportError, match="f0_n"):
+        write_workbook(results["paper"], tmp_path, report_context(results["paper"]))
+
+
+def test_template_reading_another_models_parameter_is_an_error(tmp_path, results, monkeypatch):
+    rolling = {**columns.MODEL_FORMULAS["rolling_resistance"], "speed_linear": "{vehicle:mu_s}"}
+    monkeypatch.setitem(columns.MODEL_FORMULAS, "rolling_resistance", rolling)
+    with pytest.raises(ExportError, match="mu_s"):
+        write_workbook(results["paper"], tmp_path, report_context(results["paper"]))
+
+
+def test_cached_error_for_non_finite():
+    assert wbmod._cached(1.5) == 1.5
+    assert wbmod._cached(math.nan, "#N/A") == "#N/A"
+    assert wbmod._cached(math.inf) == "#NUM!"
