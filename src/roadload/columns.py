@@ -119,8 +119,7 @@ COLUMNS: tuple[Column, ...] = (
         "R_a",
         "aerodynamic resistance",
         equation="Eq. (5)",
-        formula="0.5*{const:air_density_kg_m3}*{vehicle:drag_coefficient}"
-        "*{vehicle:frontal_area_m2}*{speed_m_s}^2",
+        model="aero",
         number_format="0.00",
     ),
     Column(
@@ -333,6 +332,16 @@ MODEL_FORMULAS: dict[str, dict[str, str]] = {
         # Eq. (4)
         "static_kinetic": "{vehicle:mu_s}+{vehicle:mu_k}*{speed_kmh}/3.6",
         "constant": "{vehicle:f_r}",
+        # coast-down f0 + f1 V in place of Eq. (2)-(4), as the equivalent coefficient
+        "road_load": "({vehicle:f0_n}+{vehicle:f1_n_per_kmh}*{speed_kmh})"
+        "/({vehicle:mass_kg}*{const:g_m_s2})",
+    },
+    "aero": {
+        # Eq. (5)
+        "drag": "0.5*{const:air_density_kg_m3}*{vehicle:drag_coefficient}"
+        "*{vehicle:frontal_area_m2}*{speed_m_s}^2",
+        # coast-down f2 V^2 in place of Eq. (5)
+        "road_load": "{vehicle:f2_n_per_kmh2}*{speed_kmh}^2",
     },
     "rotating_masses": {
         # Eq. (8) with Eq. (22)
@@ -342,7 +351,21 @@ MODEL_FORMULAS: dict[str, dict[str, str]] = {
         "constant": "{vehicle:gamma}",
     },
 }
-"""Formula of each model-dependent column, by the model the vehicle chose."""
+"""Formula of each model-dependent column, by the model the vehicle chose (:func:`model_key`)."""
+
+
+def model_key(vehicle, aspect: str) -> str:
+    """The key of MODEL_FORMULAS[aspect] that applies to a vehicle.
+
+    A vehicle with road-load coefficients uses "road_load" for its rolling and
+    aerodynamic terms, whatever rolling-resistance model it would otherwise have.
+    """
+    road_load = getattr(vehicle, "road_load", None) is not None
+    if aspect == "aero":
+        return "road_load" if road_load else "drag"
+    if aspect == "rolling_resistance" and road_load:
+        return "road_load"
+    return getattr(vehicle, aspect).model
 
 
 @dataclass(frozen=True)

@@ -31,9 +31,9 @@ VEHICLE_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("recovery_efficiency", "Energy conversion efficiency", "eta_ME", "-", "Eq. (20)"),
     Parameter("fuel_density_kg_m3", "Fuel density", "rho_fuel", "kg/m3", "Eq. (15)"),
     Parameter("gcv_mj_kg", "Fuel gross calorific value", "GCV", "MJ/kg", "Eq. (15)"),
-    Parameter("f0_n", "Road-load constant term", "f0", "N", "road load"),
-    Parameter("f1_n_per_kmh", "Road-load linear term", "f1", "N/(km/h)", "road load"),
-    Parameter("f2_n_per_kmh2", "Road-load quadratic term", "f2", "N/(km/h)2", "road load"),
+    Parameter("f0_n", "Road-load constant term", "f_0", "N", "road load"),
+    Parameter("f1_n_per_kmh", "Road-load linear term", "f_1", "N/(km/h)", "road load"),
+    Parameter("f2_n_per_kmh2", "Road-load quadratic term", "f_2", "N/(km/h)2", "road load"),
     # model parameters: present only for the model the vehicle chose
     Parameter("mu_s", "Static rolling resistance coefficient", "mu_s", "-", "Eq. (4)"),
     Parameter("mu_k", "Kinetic rolling resistance coefficient", "mu_k", "s/m", "Eq. (4)"),
@@ -52,6 +52,7 @@ ROLLING_MODELS = {
     "speed_linear": "Eq. (3): f_r = 0.01 (1 + V/160)",
     "static_kinetic": "Eq. (4): f_r = mu_s + mu_k V/3.6",
     "constant": "constant f_r",
+    "road_load": "road-load coefficients: R_r + R_a = f0 + f1 V + f2 V^2, in place of Eq. (2)-(5)",
 }
 GAMMA_MODELS = {
     "speed_based": "Eq. (8) with Eq. (22): gamma = 1/(1.02 - 5.22/max(V, V_ref))",

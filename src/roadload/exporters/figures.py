@@ -113,7 +113,7 @@ _GREEK_HTML = {
 _DELTA = {"dd": "d", "dt": "t"}
 """Registry symbols that are a difference over the interval (Delta d, Delta t)."""
 _TOKEN = re.compile(r"([A-Za-z]+)(?:_([A-Za-z0-9,]+))?(\+)?")
-_POWER = re.compile(r"(?<=[A-Za-z])([23])(?![0-9])")
+_POWER = re.compile(r"(?<=[A-Za-z)])([23])(?![0-9])")
 
 
 def symbol_tokens(symbol: str) -> list[tuple[str, str, str, str]]:

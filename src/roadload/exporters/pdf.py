@@ -42,7 +42,7 @@ from markupsafe import Markup, escape
 
 from .. import engine, resources
 from ..columns import BY_NAME as COLUMN_BY_NAME
-from ..columns import REFERENCE_FIELDS, SUMMARY_FIELDS
+from ..columns import REFERENCE_FIELDS, SUMMARY_FIELDS, model_key
 from ..cycles import Cycle, Phase
 from ..output import atomic_write_bytes, safe_name
 from ..parameters import (
@@ -315,6 +315,13 @@ EQUATIONS: tuple[Equation, ...] = (
         "aerodynamic resistance in still air, v in m/s.",
     ),
     Equation(
+        "RL",
+        r"R_r + R_a = f_0 + f_1\,V + f_2\,V^2",
+        "road-load (coast-down) coefficients, V in km/h, in place of Eq. (2)-(5); the "
+        "rolling resistance is f_0 + f_1 V.",
+        "road_load",
+    ),
+    Equation(
         "6",
         r"R_g = W\,\sin\alpha \approx m\,g\,p",
         "grade resistance; sin \u03b1 = tan \u03b1 = p, the grade as a fraction.",
@@ -548,14 +555,17 @@ def _vehicle_section(result: ScenarioResult, vehicle, num: _Numbers, eq_uris: di
         Column("Used in", numeric=False),
     ]
     table = num.table(f"Parameters of {vehicle.id}.", columns, rows)
-    rr, rm = vehicle.rolling_resistance.model, vehicle.rotating_masses.model
+    rr, rm = model_key(vehicle, "rolling_resistance"), model_key(vehicle, "rotating_masses")
     models = [
         {
             "what": "Rolling resistance",
             "model": rr,
             "description": ROLLING_MODELS[rr],
             "equations": [
-                eq_uris[n] for n in {"speed_linear": ["3"], "static_kinetic": ["4"]}.get(rr, [])
+                eq_uris[n]
+                for n in {"speed_linear": ["3"], "static_kinetic": ["4"], "road_load": ["RL"]}.get(
+                    rr, []
+                )
             ],
         },
         {
@@ -996,8 +1006,8 @@ def document(result: ScenarioResult, context: dict) -> tuple[dict, list[FigureRe
     main, others = sc.cycles[0], sc.cycles[1:]
     built: datetime = context["build_time"].astimezone(UTC)
     has_refs = "reference_fuel_l_100km" in result.summary.columns
-    models = {v.rolling_resistance.model for v in sc.vehicles}
-    models |= {v.rotating_masses.model for v in sc.vehicles}
+    models = {model_key(v, "rolling_resistance") for v in sc.vehicles}
+    models |= {model_key(v, "rotating_masses") for v in sc.vehicles}
 
     # 4. method: the equation images (drawn with the other figures)
     equations = []
