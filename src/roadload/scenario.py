@@ -496,8 +496,7 @@ def _pydantic_problems(err: ValidationError) -> list[tuple[str | None, str]]:
         e
         for e in errors
         if not (
-            e["type"] in ("string_type", "list_type", "float_type")
-            and isinstance(e["input"], dict)
+            e["type"] in ("string_type", "list_type", "float_type") and isinstance(e["input"], dict)
         )
     ] or errors
     for e in errors:
