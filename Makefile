@@ -35,6 +35,8 @@ lint: $(STAMP)
 
 bench: $(STAMP) system-deps-report
 	$(BIN)/python benchmarks/bench_engine.py
+	$(BIN)/python benchmarks/bench_workbook.py
+	$(BIN)/python benchmarks/bench_pdf.py
 
 clean:
 	rm -rf $(VENV) reports/*/ reports/.*.partial-* build dist
