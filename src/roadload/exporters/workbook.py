@@ -598,11 +598,34 @@ def _discretisation_lines() -> list[str]:
     return [" ".join(item) for item in items]
 
 
+PARAM_VEHICLE_WIDTH = 24
+"""Width of a vehicle's column on the Parameters sheet [characters]."""
+LINE_HEIGHT_PT = 15.0
+"""Height of one line of the default 11 pt font [pt]."""
+
+
+def _fit_row(ws, row: int, cells: Sequence[tuple[str, float]]) -> None:
+    """Set a row tall enough for its wrapped text: ``cells`` are (text, column width).
+
+    Neither XlsxWriter nor LibreOffice (when it loads an .xlsx) sizes a row to
+    its wrapped text, so long text would overlap the next row. The estimate
+    takes a column width in characters, with a margin for proportional fonts.
+    """
+    lines = 1
+    for text, width in cells:
+        per_line = max(1.0, width * 1.1)
+        lines = max(lines, sum(max(1, math.ceil(len(p) / per_line)) for p in str(text).split("\n")))
+    if lines > 1:
+        ws.set_row(row, LINE_HEIGHT_PT * lines)
+
+
+ABOUT_WIDTHS = (24, 90, 68)
+
+
 def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, plans) -> None:
     scenario = result.scenario
-    ws.set_column(0, 0, 24)
-    ws.set_column(1, 1, 90)
-    ws.set_column(2, 2, 68)
+    for k, width in enumerate(ABOUT_WIDTHS):
+        ws.set_column(k, k, width)
     row = 0
     ws.write_string(row, 0, scenario.title, f.title)
     row += 2
@@ -618,6 +641,7 @@ def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, pla
         ),
     ]
     for label, text in facts:
+        _fit_row(ws, row, [(str(text), ABOUT_WIDTHS[1])])
         ws.write_string(row, 0, label, f.bold)
         ws.write_string(row, 1, str(text), f.wrap)
         row += 1
@@ -637,12 +661,14 @@ def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, pla
     ws.write_string(row, 0, "Method", f.head)
     row += 1
     for line in METHOD_LINES:
+        _fit_row(ws, row, [(line, ABOUT_WIDTHS[1])])
         ws.write_string(row, 1, line, f.wrap)
         row += 1
     row += 1
     ws.write_string(row, 0, "Discretisation", f.head)
     row += 1
     for line in _discretisation_lines():
+        _fit_row(ws, row, [(line, ABOUT_WIDTHS[1])])
         ws.write_string(row, 1, line, f.wrap)
         row += 1
     row += 1
@@ -658,6 +684,7 @@ def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, pla
         "recalculate. The Studies sheet, when present, holds " + VALUE_NOTE + ".",
         "Printing gives the charts of each vehicle x cycle sheet on one page, not the data.",
     ):
+        _fit_row(ws, row, [(line, ABOUT_WIDTHS[1])])
         ws.write_string(row, 1, line, f.wrap)
         row += 1
     row += 1
@@ -673,16 +700,18 @@ def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, pla
     _write_strings(ws, row, 1, ["name [unit]: description (equation)", "formula template"], f.head)
     row += 1
     for col in (*COLUMNS, PHASE_COLUMN):
-        ws.write_string(row, 0, col.name)
         unit = f" [{col.unit}]" if col.unit else ""
         eq = f" ({col.equation})" if col.equation else ""
-        ws.write_string(row, 1, f"{col.symbol}{unit}: {col.description}{eq}", f.wrap)
+        described = f"{col.symbol}{unit}: {col.description}{eq}"
         if col.model:
-            template = "; ".join(f"{k}: ={v}" for k, v in MODEL_FORMULAS[col.model].items())
+            template = "\n".join(f"{k}: ={v}" for k, v in MODEL_FORMULAS[col.model].items())
         elif col.formula:
             template = f"={col.formula}" + (f"  (first row: ={col.first})" if col.first else "")
         else:
             template = "value from the cycle"
+        _fit_row(ws, row, [(described, ABOUT_WIDTHS[1]), (template, ABOUT_WIDTHS[2])])
+        ws.write_string(row, 0, col.name)
+        ws.write_string(row, 1, described, f.wrap)
         ws.write_string(row, 2, template, f.wrap)
         row += 1
     ws.set_landscape()
@@ -699,7 +728,7 @@ def _write_parameters(wb, ws, f: _Formats, result: ScenarioResult, names) -> Non
     ws.set_column(1, 2, 10)
     ws.set_column(3, 3, 16)
     ws.set_column(4, 4, 22)
-    ws.set_column(PARAM_FIRST_VEHICLE_COL, last_col, 18)
+    ws.set_column(PARAM_FIRST_VEHICLE_COL, last_col, PARAM_VEHICLE_WIDTH)
     ws.write_string(0, 0, "Parameters: the inputs of every formula", f.title)
     ws.write_string(
         1,
@@ -744,6 +773,7 @@ def _write_parameters(wb, ws, f: _Formats, result: ScenarioResult, names) -> Non
         ("Fuel data source", "", "", "", "fuel.source", [v.fuel.source for v in vehicles]),
     ]
     for label, sym, unit, eq, field, texts in text_rows:
+        _fit_row(ws, row, [(t, PARAM_VEHICLE_WIDTH) for t in texts])
         _write_strings(ws, row, 0, [label, sym, unit, eq, field])
         _write_strings(ws, row, PARAM_FIRST_VEHICLE_COL, texts, f.wrap)
         row += 1
