@@ -1143,6 +1143,9 @@ def document(result: ScenarioResult, context: dict) -> tuple[dict, list[FigureRe
     appendix = []
     for k, cycle in enumerate(others):
         entries = []
+        # an appendix cycle's table and two figures fit on one page; the first cycle
+        # shares its page with the section's introduction, so its figures are lower
+        fuel_in, force_in = (2.2, 1.45) if k == 0 else (2.75, 1.9)
         for v in sc.vehicles:
             t = result.table(v.id, cycle.name)
             entries.append(
@@ -1155,13 +1158,12 @@ def document(result: ScenarioResult, context: dict) -> tuple[dict, list[FigureRe
                         if k < 4
                         else _fuel_caption(v, cycle, "as the paper's Figures A1-A4"),
                         "fuel_cumulative",
-                        # an appendix cycle's table and two figures fit on one page
-                        {**_series(t, _FUEL_SERIES, cycle), "height_in": 2.75},
+                        {**_series(t, _FUEL_SERIES, cycle), "height_in": fuel_in},
                     ),
                     "wheel_force": num.figure(
                         f"{v.id} on {cycle.name}: longitudinal wheel force.",
                         "wheel_force",
-                        {**_series(t, ("time_s", "force_wheel_n"), cycle), "height_in": 1.9},
+                        {**_series(t, ("time_s", "force_wheel_n"), cycle), "height_in": force_in},
                     ),
                 }
             )
