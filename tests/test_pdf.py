@@ -301,6 +301,7 @@ def test_studies_are_shown_with_tables_figures_and_the_solution(synthetic):
     assert "Published value 1650 kg (a made-up figure)" in text
     assert "Rolling models study: the same vehicle under each model" in text
     assert "Eq. (4): mu_s = 0.012, mu_k = 8.8e-05" in text
+    assert "under each model (as the paper's Figures 15-16)" in text
     assert "Reference comparison study: differences, backward-facing minus reference" in text
     assert "Source forward <model>" in text  # escaped, shown literally
     # a kind the report does not know: its rows and a figure, generically

@@ -157,6 +157,13 @@ def test_models_study_rows_equal_the_models_run_as_vehicles():
         row = table.set_index("rolling_resistance_model").loc[model]
         assert row["fuel_l_100km"] == summary.loc[vehicle, "fuel_l_100km"]
     assert table.loc[1, "rolling_resistance"] == "Eq. (4): mu_s = 0.012, mu_k = 8.8e-05"
+    # the forces over time behind Figures 15-16: the Eq. (4) car's own table
+    series = study(result, "rolling-models").series
+    eq4 = series[series["rolling_resistance"] == table.loc[1, "rolling_resistance"]]
+    np.testing.assert_array_equal(
+        eq4["force_rolling_n"].to_numpy(),
+        result.table("ref-1200-eq4", "wltc_class3b")["force_rolling_n"].to_numpy(),
+    )
     # Figure 16: Eq. (4) gives less rolling resistance than Eq. (3) on WLTC
     assert table.loc[1, "work_rolling_mj"] < table.loc[0, "work_rolling_mj"]
 

@@ -30,6 +30,8 @@ class StudyResult:
     """Rows as written to studies/<id>.csv."""
     data: dict
     """JSON-able details as written to studies/<id>.json."""
+    series: pd.DataFrame | None = None
+    """Time series behind a study's figures (studies/<id>_series.csv), where it has one."""
 
 
 @dataclass

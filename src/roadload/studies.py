@@ -286,7 +286,7 @@ def run_models(scenario: Scenario, index: int, study: ModelsStudy):
 
     vehicles = _vehicles(scenario, index, study, study.vehicles)
     cycles = _cycles(scenario, index, study, study.cycles)
-    rows = []
+    rows, series = [], []
     for vehicle in vehicles:
         if vehicle.road_load is not None:
             raise StudyError(
@@ -304,7 +304,21 @@ def run_models(scenario: Scenario, index: int, study: ModelsStudy):
                     update={"rolling_resistance": rr, "rotating_masses": rm}
                 )
                 for cycle in cycles:
-                    figures = totals(interval_table(cycle, variant, scenario.constants))
+                    table = interval_table(cycle, variant, scenario.constants)
+                    figures = totals(table)
+                    if vehicle is vehicles[0] and cycle is cycles[0]:
+                        # the forces over time, as the paper's Figures 15-16 and 18
+                        series.append(
+                            pd.DataFrame(
+                                {
+                                    "time_s": table["time_s"],
+                                    "rolling_resistance": describe_model(rr),
+                                    "rotating_masses": describe_model(rm),
+                                    "force_rolling_n": table["force_rolling_n"],
+                                    "force_inertia_n": table["force_inertia_n"],
+                                }
+                            )
+                        )
                     rows.append(
                         {
                             "vehicle": vehicle.id,
@@ -316,7 +330,6 @@ def run_models(scenario: Scenario, index: int, study: ModelsStudy):
                             **figures,
                         }
                     )
-    table = pd.DataFrame(rows)
     data = {
         "id": study.id,
         "kind": "models",
@@ -324,8 +337,11 @@ def run_models(scenario: Scenario, index: int, study: ModelsStudy):
         "cycles": [c.name for c in cycles],
         "rolling_resistance": [describe_model(m) for m in study.rolling_resistance],
     }
+    data["series_of"] = {"vehicle": vehicles[0].id, "cycle": cycles[0].name}
     title = study.title or "Rolling-resistance and rotating-mass models"
-    return StudyResult(study.id, "models", title, table, data)
+    return StudyResult(
+        study.id, "models", title, pd.DataFrame(rows), data, pd.concat(series, ignore_index=True)
+    )
 
 
 # --------------------------------------------------------------------------

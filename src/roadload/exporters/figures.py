@@ -560,22 +560,15 @@ def study_sweep(d: dict) -> str:
         return _svg(fig)
 
 
-def study_compare(d: dict) -> str:
-    """A signal of the engine against a reference time series (the paper's Figures 10, 15-18)."""
+def study_series(d: dict) -> str:
+    """Signals over time, one line each (the paper's Figures 10 and 15-18)."""
     with matplotlib.rc_context(RC):
         fig = _figure(2.4)
         ax = fig.subplots()
         t = np.asarray(d["t"], dtype=float)
-        ax.plot(
-            t, d["engine"], lw=0.7, color=COLORS["conventional"], label="backward-facing (roadload)"
-        )
-        ax.plot(
-            t,
-            d["reference"],
-            lw=0.7,
-            color=COLORS["recoverable"],
-            label=mpl_text(d["reference_label"]),
-        )
+        for k, line in enumerate(d["lines"]):
+            color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
+            ax.plot(t, line["y"], lw=0.7, color=color, label=mpl_text(line["label"]))
         _time_axis(ax, t)
         ax.set_ylabel(mpl_text(d["ylabel"]))
         ax.legend(loc="upper left", fontsize=6.5)
@@ -613,7 +606,7 @@ FIGURES: dict[str, Callable[[dict], str]] = {
         phase_bars,
         study_lines,
         study_sweep,
-        study_compare,
+        study_series,
         equation,
     )
 }
@@ -660,7 +653,7 @@ _COST = {
     "wheel_force": 2.0,
     "study_lines": 2.0,
     "study_sweep": 2.0,
-    "study_compare": 2.5,
+    "study_series": 2.5,
     "equation": 0.5,
 }
 """Relative drawing time of each figure (measured), to schedule the long ones first."""

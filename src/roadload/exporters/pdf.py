@@ -828,7 +828,34 @@ def _models_section(study: StudyResult, num: _Numbers) -> dict:
         _fact("Vehicles", ", ".join(study.data["vehicles"])),
         _fact("Cycles", ", ".join(study.data["cycles"])),
     ]
-    return {"figures": [], "tables": [table], "facts": facts}
+    figures_ = []
+    series, of = study.series, study.data.get("series_of")
+    if series is not None and of:
+        # one figure per model family that varies: Figures 15-16 (rolling), 18 (inertia)
+        for family, column, paper in (
+            ("rolling_resistance", "force_rolling_n", "Figures 15-16"),
+            ("rotating_masses", "force_inertia_n", "Figure 18"),
+        ):
+            variants = list(dict.fromkeys(series[family]))
+            if len(variants) < 2:
+                continue
+            other = "rotating_masses" if family == "rolling_resistance" else "rolling_resistance"
+            keep = series[other] == series[other].iloc[0]
+            label, _, _ = field_label(column)
+            lines = [
+                {"label": v, "y": series.loc[keep & (series[family] == v), column].to_numpy()}
+                for v in variants
+            ]
+            t = series.loc[keep & (series[family] == variants[0]), "time_s"].to_numpy()
+            figures_.append(
+                num.figure(
+                    f"{study.title}: {_lower(label)} of {of['vehicle']} on {of['cycle']} under "
+                    f"each model (as the paper's {paper}).",
+                    "study_series",
+                    {"t": t, "lines": lines, "ylabel": figs.axis_label(column, _capital(label))},
+                )
+            )
+    return {"figures": figures_, "tables": [table], "facts": facts}
 
 
 def _compare_section(study: StudyResult, num: _Numbers) -> dict:
@@ -842,12 +869,19 @@ def _compare_section(study: StudyResult, num: _Numbers) -> dict:
             num.figure(
                 f"{study.title}: {label} of {data['vehicle']} on {data['cycle']}, backward-facing "
                 f"against the reference{smooth}.",
-                "study_compare",
+                "study_series",
                 {
                     "t": df["time_s"].to_numpy(dtype=float),
-                    "engine": df[f"{sig}_engine{suffix}"].to_numpy(dtype=float),
-                    "reference": df[f"{sig}_reference{suffix}"].to_numpy(dtype=float),
-                    "reference_label": data.get("source") or "reference",
+                    "lines": [
+                        {
+                            "label": "backward-facing (roadload)",
+                            "y": df[f"{sig}_engine{suffix}"].to_numpy(dtype=float),
+                        },
+                        {
+                            "label": data.get("source") or "reference",
+                            "y": df[f"{sig}_reference{suffix}"].to_numpy(dtype=float),
+                        },
+                    ],
                     "ylabel": figs.axis_label(
                         sig if sig != "fuel_l" else "fuel_cum_l", _capital(label)
                     ),

@@ -64,6 +64,10 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
         payload = json.dumps(_jsonable(study.data), indent=2, ensure_ascii=False) + "\n"
         atomic_write_text(base.with_suffix(".json"), payload)
         written += [base.with_suffix(".csv"), base.with_suffix(".json")]
+        if study.series is not None:
+            path = base.with_name(base.name + "_series.csv")
+            atomic_write_text(path, _csv(study.series))
+            written.append(path)
     return written
 
 
