@@ -8,6 +8,7 @@ import pandas as pd
 
 from .engine import interval_table
 from .scenario import Scenario
+from .studies import StudyResult, run_studies
 from .summary import (
     PHASE_COLUMNS,
     REFERENCE_COLUMNS,
@@ -16,22 +17,6 @@ from .summary import (
     reference_figures,
     totals,
 )
-
-
-@dataclass
-class StudyResult:
-    """One study of a scenario (sweep, model comparison, solve, reference comparison)."""
-
-    id: str
-    kind: str
-    """"sweep", "models", "solve" or "compare"."""
-    title: str
-    table: pd.DataFrame
-    """Rows as written to studies/<id>.csv."""
-    data: dict
-    """JSON-able details as written to studies/<id>.json."""
-    series: pd.DataFrame | None = None
-    """Time series behind a study's figures (studies/<id>_series.csv), where it has one."""
 
 
 @dataclass
@@ -72,7 +57,5 @@ def run_scenario(scenario: Scenario) -> ScenarioResult:
     if not any(scenario.references):
         summary = summary[list(SUMMARY_COLUMNS)]
     phases = pd.DataFrame(phase_rows, columns=list(PHASE_COLUMNS))
-    from .studies import run_studies  # studies build on the engine and summaries above
-
     studies, errors = run_studies(scenario)
     return ScenarioResult(scenario, tables, summary, phases, studies, errors)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import difflib
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +39,23 @@ from .scenario import (
     _pydantic_problems,
 )
 from .summary import figures_from_sums, totals
+
+
+@dataclass
+class StudyResult:
+    """One study of a scenario (sweep, model comparison, solve, reference comparison)."""
+
+    id: str
+    kind: str
+    """"sweep", "models", "solve" or "compare"."""
+    title: str
+    table: pd.DataFrame
+    """Rows as written to studies/<id>.csv."""
+    data: dict
+    """JSON-able details as written to studies/<id>.json."""
+    series: pd.DataFrame | None = None
+    """Time series behind a study's figures (studies/<id>_series.csv), where it has one."""
+
 
 FIGURES = tuple(f.name for f in SUMMARY_FIELDS)
 RollingModels = SpeedLinearRolling | StaticKineticRolling | ConstantRolling
@@ -231,8 +249,6 @@ def _derived(field: str, values: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def run_sweep(scenario: Scenario, index: int, study: SweepStudy):
-    from .run import StudyResult
-
     values = np.asarray(study.value_list(), dtype=float)
     vehicles = _vehicles(scenario, index, study, study.vehicles)
     cycles = _cycles(scenario, index, study, study.cycles)
@@ -282,8 +298,6 @@ def describe_model(model) -> str:
 
 
 def run_models(scenario: Scenario, index: int, study: ModelsStudy):
-    from .run import StudyResult
-
     vehicles = _vehicles(scenario, index, study, study.vehicles)
     cycles = _cycles(scenario, index, study, study.cycles)
     rows, series = [], []
@@ -350,8 +364,6 @@ def run_models(scenario: Scenario, index: int, study: ModelsStudy):
 
 
 def run_solve(scenario: Scenario, index: int, study: SolveStudy):
-    from .run import StudyResult
-
     (vehicle,) = _vehicles(scenario, index, study, [study.vehicle])
     (cycle,) = _cycles(scenario, index, study, [study.cycle], field="cycle")
     field, parameter = _check_field(scenario, index, study, vehicle, study.field)
@@ -561,7 +573,6 @@ def moving_average(x: np.ndarray, samples: int) -> np.ndarray:
 
 def run_compare(scenario: Scenario, index: int, study: CompareStudy):
     from .errors import InputFileError
-    from .run import StudyResult
 
     (vehicle,) = _vehicles(scenario, index, study, [study.vehicle])
     (cycle,) = _cycles(scenario, index, study, [study.cycle], field="cycle")
