@@ -131,10 +131,29 @@ def test_reports_get_the_usual_file_modes(tmp_path):
     # temporary files are private until renamed; the report must not stay so
     old = os.umask(0o022)
     try:
-        result = run(SCENARIOS / "paper_table1.yaml", "--out", tmp_path, "--format", "csv")
+        result = run(SCENARIOS / "paper_mass_study.yaml", "--out", tmp_path)
     finally:
         os.umask(old)
-    assert result.exit_code == 0
-    folder = tmp_path / "paper-table1"
+    assert result.exit_code == 0, result.stderr
+    folder = tmp_path / "paper-mass-study"
     assert folder.stat().st_mode & 0o777 == 0o755
-    assert (folder / "summary.csv").stat().st_mode & 0o777 == 0o644
+    for name in (
+        "summary.csv",
+        "paper-mass-study.xlsx",
+        "paper-mass-study.pdf",
+        "studies/mass-sweep.csv",
+    ):
+        assert (folder / name).stat().st_mode & 0o777 == 0o644, name
+
+
+def test_two_scenarios_with_one_id_in_one_run(tmp_path, write):
+    first = write("a.yaml", scenario_yaml())
+    second = write("b.yaml", scenario_yaml().replace("mass_kg: 1200", "mass_kg: 1500"))
+    result = run(first, second, "--out", tmp_path / "out", "--format", "csv")
+    assert result.exit_code == 1
+    assert result.stderr == (
+        f"error: {second}: scenario: id 'test' writes the same folder as {first} in this run; "
+        "not written\n1 of 2 scenario(s) failed\n"
+    )
+    summary = pd.read_csv(tmp_path / "out" / "test" / "summary.csv")
+    assert summary["fuel_l_100km"].iloc[0] == pytest.approx(6.2032, abs=5e-5)  # the first

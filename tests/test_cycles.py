@@ -162,12 +162,17 @@ def test_user_xlsx(tmp_path):
     c = cyc.read_cycle_file(path)
     assert list(c.speed_kmh) == pytest.approx([0, 16.09344, 32.18688])
     assert list(c.grade) == [0, 0.02, 0.02]
+    # a boolean cell is not a speed of 1
+    ws.append([3, True, 0])
+    wb.save(path)
+    with pytest.raises(CycleError, match="row 5: column 'speed_mph': True is not a finite number"):
+        cyc.read_cycle_file(path)
 
 
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("time_s,speed_kmh\n0,0\n1,x\n", "row 3: column 'speed_kmh': 'x' is not a number"),
+        ("time_s,speed_kmh\n0,0\n1,x\n", "row 3: column 'speed_kmh': 'x' is not a finite number"),
         ("time_s,speed_kmh\n0,0\n1,\n", "row 3: missing value in column 'speed_kmh'"),
         (
             "time_s,speed_kmh\n0,0\n2,5\n2,6\n",

@@ -86,6 +86,23 @@ def test_engine_equals_an_independent_loop(table1, name):
     assert df["dist_m"].sum() == pytest.approx(dist, rel=1e-12)
 
 
+def test_engine_equals_the_loop_with_grade_and_uneven_steps():
+    # the built-in cycles are flat and at 1 Hz: this one exercises grade and each own dt
+    c = cyc.make_cycle(
+        "hill",
+        [0, 1, 3, 4, 7, 8, 10.5, 12, 20],
+        [0, 5, 20, 24, 40, 40, 28, 0, 0],
+        grade=[0, 0.01, 0.02, 0.06, -0.03, -0.03, 0, 0.02, 0.02],
+    )
+    v = roadload.parse_scenario(scenario_yaml()).vehicles[0]
+    df = interval_table(c, v)
+    fuel, saved, dist = _loop_reference(list(c.time_s), list(c.speed_kmh), list(c.grade))
+    assert df["fuel_l"].sum() == pytest.approx(fuel, rel=1e-12)
+    assert df["fuel_saved_l"].sum() == pytest.approx(saved, rel=1e-12)
+    assert df["dist_m"].sum() == pytest.approx(dist, rel=1e-12)
+    assert df["work_grade_j"].abs().sum() > 0 and df["fuel_saved_l"].sum() > 0
+
+
 def test_first_row_opens_the_cycle(table1):
     first = table1.table("ref-1200", "wltc_class3b").iloc[0]
     for col in ("dt_s", "accel_m_s2", "dist_m", "work_j", "fuel_l", "fuel_saved_l"):

@@ -220,8 +220,17 @@ def test_rerunning_the_embedded_scenario_gives_the_same_summary(paper):
 def test_user_cycle_file_is_embedded_and_resolves_on_rerun(synthetic):
     reader = synthetic["reader"]
     files = {name: data[0] for name, data in reader.attachments.items()}
-    assert set(files) == {"synthetic.yaml", "cycles/ramp.csv", "summary.csv", "summary_phases.csv"}
+    # the reference series of the compare study is an input too
+    assert set(files) == {
+        "synthetic.yaml",
+        "cycles/ramp.csv",
+        "cycles/reference.csv",
+        "summary.csv",
+        "summary_phases.csv",
+    }
     assert files["cycles/ramp.csv"] == (synthetic["folder"] / "cycles" / "ramp.csv").read_bytes()
+    ref = synthetic["folder"] / "cycles" / "reference.csv"
+    assert files["cycles/reference.csv"] == ref.read_bytes()
     _rerun_matches(reader, "synthetic.yaml", synthetic["path"])
 
 

@@ -102,6 +102,40 @@ def vehicle_with(old: str, new: str) -> str:
             "but found '<stream end>'",
         ),
         ("- just a list\n", "s.yaml: a scenario file must be a YAML mapping"),
+        (
+            scenario_yaml(extra="\n  - {inherits: ref-1200, mass_kg: 1500}"),
+            "s.yaml: vehicles[1].id: required field is missing",
+        ),
+        (
+            scenario_yaml(extra="\n  - {id: ref-1200/, inherits: ref-1200}"),
+            "s.yaml: vehicles[1].id: 'ref-1200/' and 'ref-1200' (vehicles[0]) would write the "
+            "same files ('ref-1200'); make them differ in more than case or punctuation",
+        ),
+        (
+            vehicle_with("mass_kg: 1200", "mass_kg: .inf"),
+            "s.yaml: vehicles[0].mass_kg: input should be a finite number (got inf)",
+        ),
+        (
+            scenario_yaml(
+                extra="\nreferences:\n  - {vehicle: ref-1200, cycle: wltc, fuel_l_100km: 6.1}"
+                "\n  - {vehicle: ref-1200, cycle: wltc_class3b, fuel_l_100km: 6.2}"
+            ),
+            "s.yaml: references[1]: a second reference for vehicle 'ref-1200' on "
+            "'wltc_class3b' (the first is references[0]); give one per vehicle and cycle",
+        ),
+        (
+            scenario_yaml(cycles="[{file: a.csv, sheet: Trace}]"),
+            "s.yaml: cycles[0]: 'sheet' applies to an .xlsx file only",
+        ),
+        (
+            scenario_yaml(cycles="[{file: a.csv, speed_unit: mph}]"),
+            "s.yaml: cycles[0]: 'speed_unit' applies to inline breakpoints only; a file names "
+            "its unit in its speed column (speed_kmh, speed_m_s or speed_mph)",
+        ),
+        (
+            scenario_yaml(cycles="[{name: long, breakpoints: [[0, 0], [1.0e12, 0]]}]"),
+            "s.yaml: cycles[0]: 1e+12 s in steps of 1 s is more than 10,000,000 samples",
+        ),
     ],
 )
 def test_error_messages(text, message):

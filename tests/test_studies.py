@@ -326,3 +326,156 @@ def test_report_writes_studies_and_exits_1_on_a_study_error(tmp_path, write):
     assert pd.read_csv(folder / "m.csv")["mass_kg"].tolist() == [1000, 1100]
     assert json.loads((folder / "m.json").read_text())["field"] == "mass_kg"
     assert (out / "test" / "summary.csv").is_file()
+
+
+# -- robustness -------------------------------------------------------------
+
+
+def test_study_files_keep_dotted_ids_and_json_has_the_rows(tmp_path, write):
+    text = scenario_yaml() + (
+        "\nstudies:\n"
+        "  - {id: mass.v1, kind: sweep, field: mass_kg, values: [1000, 1100]}\n"
+        "  - {id: mass.v2, kind: sweep, field: mass_kg, values: [1300]}\n"
+    )
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, [str(write("s.yaml", text)), "-o", str(out), "-f", "csv"])
+    assert result.exit_code == 0, result.stderr
+    folder = out / "test" / "studies"
+    assert sorted(p.name for p in folder.iterdir()) == [
+        "mass.v1.csv",
+        "mass.v1.json",
+        "mass.v2.csv",
+        "mass.v2.json",
+    ]
+    doc = json.loads((folder / "mass.v1.json").read_text())
+    assert [r["mass_kg"] for r in doc["rows"]] == [1000, 1100]
+    csv_rows = pd.read_csv(folder / "mass.v1.csv")
+    assert doc["rows"][1]["fuel_l_100km"] == pytest.approx(csv_rows["fuel_l_100km"][1], rel=1e-15)
+
+
+def test_a_bug_in_one_study_does_not_stop_the_others(monkeypatch):
+    from roadload import studies as studies_mod
+
+    def broken(scenario, index, study):
+        raise ZeroDivisionError("boom")
+
+    monkeypatch.setitem(studies_mod.RUNNERS, "models", broken)
+    text = scenario_yaml() + (
+        "\nstudies:\n"
+        "  - {id: m, kind: models}\n"
+        "  - {id: s, kind: sweep, field: mass_kg, values: [1000]}\n"
+    )
+    result = run_text(text)
+    assert result.errors == ["s.yaml: studies[0] (m): internal error ZeroDivisionError: boom"]
+    assert [s.id for s in result.studies] == ["s"]
+
+
+def test_solve_step_too_small_is_refused():
+    text = scenario_yaml() + (
+        "\nstudies:\n  - {id: s, kind: solve, vehicle: ref-1200, field: mass_kg, cycle: wltc,"
+        " figure: fuel_l_100km, target: 6.5, bounds: [1000, 2000], step: 1.0e-6}\n"
+    )
+    (error,) = run_text(text).errors
+    assert error == (
+        "s.yaml: studies[0] (s): step: 1e-06 gives more than 1,000,000 values over the bounds; "
+        "use a larger step"
+    )
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (
+            b"time_s,force_wheel_n,force_wheel_n\n0,1,1\n",
+            "row 1: column 'force_wheel_n' appears more than once",
+        ),
+        (b"time_s,force_wheel_n\n0,\xff\n", "not UTF-8 text (invalid start byte)"),
+        (
+            b"time_s,force_wheels_n\n0,1\n",
+            "row 1: unknown column 'force_wheels_n': did you mean 'force_wheel_n'?",
+        ),
+    ],
+)
+def test_bad_reference_files(tmp_path, content, message):
+    (tmp_path / "ref.csv").write_bytes(content)
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        scenario_yaml()
+        + "\nstudies:\n  - {id: c, kind: compare, vehicle: ref-1200, cycle: wltc, file: ref.csv}\n"
+    )
+    (error,) = roadload.run_scenario(roadload.load_scenario(path)).errors
+    assert error.startswith(f"{path}: studies[0] (c): file: {tmp_path / 'ref.csv'}: {message}")
+
+
+def test_reference_file_with_blank_lines(write, engine_table):
+    rows = "\n".join(
+        f"{t:g},{f!r}"
+        for t, f in zip(engine_table["time_s"], engine_table["force_wheel_n"], strict=True)
+    )
+    write("ref.csv", "time_s,force_wheel_n\n" + rows + "\n\n\n")
+    path = write(
+        "s.yaml",
+        scenario_yaml()
+        + "\nstudies:\n  - {id: c, kind: compare, vehicle: ref-1200, cycle: wltc, file: ref.csv}\n",
+    )
+    result = roadload.run_scenario(roadload.load_scenario(path))
+    assert result.errors == []
+    assert study(result, "c").data["statistics"]["force_wheel_n"]["max_abs_difference"] == 0
+
+
+HILL_CYCLE = """time_s,speed_kmh,grade_pct
+0,0,0
+1,5,1
+3,20,2
+4,24,6
+7,40,-3
+8,40,-3
+10.5,28,0
+12,0,2
+"""
+
+
+@pytest.mark.parametrize(
+    ("vehicle_extra", "field", "values"),
+    [
+        ("", "mass_kg", [800, 1900]),
+        ("rolling_resistance: {model: static_kinetic}", "rolling_resistance.mu_k", [0.0, 2e-4]),
+        (
+            "rolling_resistance: {model: constant, f_r: 0.01}",
+            "rolling_resistance.f_r",
+            [0.008, 0.02],
+        ),
+        (
+            "rotating_masses: {model: gear_ratio, overall_ratio: 12}",
+            "rotating_masses.overall_ratio",
+            [8, 14],
+        ),
+        ("rotating_masses: {model: constant, gamma: 1.1}", "rotating_masses.gamma", [1.0, 1.3]),
+        (
+            "road_load: {f0_n: 120, f1_n_per_kmh: 0.6, f2_n_per_kmh2: 0.03}",
+            "road_load.f2_n_per_kmh2",
+            [0.02, 0.05],
+        ),
+        ("road_load: {f0_n: 120, f1_n_per_kmh: 0.6, f2_n_per_kmh2: 0.03}", "mass_kg", [900, 1600]),
+    ],
+)
+def test_sweeps_equal_single_runs_with_grade_uneven_steps_and_every_model(
+    write, vehicle_extra, field, values
+):
+    write("hill.csv", HILL_CYCLE)
+    text = scenario_yaml(cycles="[hill.csv]")
+    if vehicle_extra.startswith("road_load"):
+        text = text.replace("    drag_coefficient: 0.30\n    frontal_area_m2: 2.0\n", "")
+    text = text.replace("fuel: E10", f"fuel: E10\n    {vehicle_extra}") + (
+        f"\nstudies:\n  - {{id: s, kind: sweep, field: {field}, values: {values}}}\n"
+    )
+    result = roadload.run_scenario(roadload.load_scenario(write("s.yaml", text)))
+    assert result.errors == []
+    table = study(result, "s").table
+    column = field.rsplit(".", 1)[-1]
+    scenario = result.scenario
+    for _, row in table.iterrows():
+        v, c = with_field(scenario.vehicles[0], scenario.constants, field, row[column])
+        expected = totals(interval_table(scenario.cycles[0], v, c))
+        for name, value in expected.items():
+            assert row[name] == pytest.approx(value, rel=1e-12, abs=1e-12), name

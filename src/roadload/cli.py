@@ -13,7 +13,7 @@ from . import cycles as cyc
 from .errors import RoadloadError
 from .report import FORMATS, write_report
 from .run import run_scenario
-from .scenario import load_scenario
+from .scenario import load_scenario, output_key
 
 SCENARIO_SUFFIXES = (".yaml", ".yml")
 
@@ -103,10 +103,21 @@ def main(scenarios: tuple[str, ...], out: Path, formats: tuple[str, ...], quiet:
     if not files:
         raise click.UsageError("no scenario files found in " + ", ".join(scenarios))
     failed = 0
+    written: dict[str, Path] = {}  # output folder key -> the scenario file that wrote it
     for path in files:
         start = time.perf_counter()
         try:
             scenario = load_scenario(path)
+            key = output_key(scenario.id)
+            if key in written:
+                failed += 1
+                click.echo(
+                    f"error: {path}: scenario: id {scenario.id!r} writes the same folder as "
+                    f"{written[key]} in this run; not written",
+                    err=True,
+                )
+                continue
+            written[key] = path
             result = run_scenario(scenario)
             folder = write_report(result, out, formats or FORMATS)
         except RoadloadError as exc:

@@ -27,6 +27,10 @@ TIME_COLUMN = "time_s"
 SPEED_COLUMNS = {f"speed_{unit}": unit for unit in SPEED_UNITS_TO_KMH}
 GRADE_COLUMNS = {"grade": 1.0, "grade_pct": 0.01}
 """Grade columns a cycle file may have, with the factor to a fraction."""
+MAX_GRADE = 0.5
+"""Steepest grade a cycle may give [-]; anything steeper is surely a unit mistake."""
+MAX_SAMPLES = 10_000_000
+"""Most samples a breakpoint cycle may resample to."""
 
 
 @dataclass(frozen=True)
@@ -194,6 +198,12 @@ def cycle_from_breakpoints(
     _check_trace(t, v, path, what="breakpoint")
     if not step_s > 0:
         raise CycleError(path, "step_s", f"must be > 0, got {step_s!r}")
+    if (t[-1] - t[0]) / step_s > MAX_SAMPLES:
+        raise CycleError(
+            path,
+            None,
+            f"{t[-1] - t[0]:g} s in steps of {step_s:g} s is more than {MAX_SAMPLES:,} samples",
+        )
     n = int(math.floor((t[-1] - t[0]) / step_s + 1e-9))
     grid = t[0] + step_s * np.arange(n + 1)
     if not math.isclose(grid[-1], t[-1]):
@@ -209,6 +219,9 @@ def cycle_from_breakpoints(
 def _parse_table(header: list, rows: list[tuple[int, list]], path: Path):
     """Validate a header and data rows from a CSV or sheet; return arrays."""
     names = [("" if h is None else str(h)).strip() for h in header]
+    twice = sorted({n for n in names if n and names.count(n) > 1})
+    if twice:
+        raise CycleError(path, "row 1", f"column {twice[0]!r} appears more than once")
     if TIME_COLUMN not in names:
         raise CycleError(
             path, "row 1", f"no '{TIME_COLUMN}' column in the header (found: {', '.join(names)})"
@@ -242,14 +255,11 @@ def _parse_table(header: list, rows: list[tuple[int, list]], path: Path):
             if cell is None or (isinstance(cell, str) and not cell.strip()):
                 raise CycleError(path, f"row {rownum}", f"missing value in column '{n}'")
             try:
-                value = float(cell)
+                data[n][k] = parse_number(cell)
             except (TypeError, ValueError):
                 raise CycleError(
-                    path, f"row {rownum}", f"column '{n}': {cell!r} is not a number"
+                    path, f"row {rownum}", f"column '{n}': {cell!r} is not a finite number"
                 ) from None
-            if not math.isfinite(value):
-                raise CycleError(path, f"row {rownum}", f"column '{n}': {cell!r} is not finite")
-            data[n][k] = value
     rownums = [r for r, _ in rows]
     if len(rows) < 2:
         raise CycleError(path, None, f"a cycle needs at least 2 rows of data, found {len(rows)}")
@@ -257,10 +267,32 @@ def _parse_table(header: list, rows: list[tuple[int, list]], path: Path):
     speed_kmh = SPEED_UNITS_TO_KMH[unit](data[speed_cols[0]])
     _check_trace(data[TIME_COLUMN], speed_kmh, path, rows=rownums)
     grade = data[grade_cols[0]] * GRADE_COLUMNS[grade_cols[0]] if grade_cols else None
+    if grade is not None:
+        steep = np.flatnonzero(np.abs(grade) > MAX_GRADE)
+        if steep.size:
+            k = int(steep[0])
+            raise CycleError(
+                path,
+                f"row {rownums[k]}",
+                f"grade {grade[k]:g} ({grade[k] * 100:g} %) is steeper than {MAX_GRADE:g} "
+                f"({MAX_GRADE * 100:g} %): is a percentage in the 'grade' column (a fraction)? "
+                "The method's small-angle form holds up to about 15 %",
+            )
     return data[TIME_COLUMN], speed_kmh, grade, unit
 
 
-def _read_csv_rows(path: Path):
+def parse_number(cell) -> float:
+    """A cell as a finite number; ValueError for text, booleans, '1_0' and inf/nan."""
+    if isinstance(cell, bool) or (isinstance(cell, str) and "_" in cell):
+        raise ValueError(cell)
+    value = float(cell)
+    if not math.isfinite(value):
+        raise ValueError(cell)
+    return value
+
+
+def read_csv_rows(path: Path):
+    """A CSV file's header and its non-blank rows as (line number, cells)."""
     try:
         with path.open(newline="", encoding="utf-8-sig") as fh:
             reader = csv.reader(fh)
@@ -330,7 +362,7 @@ def read_cycle_file(
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".csv":
-        header, rows = _read_csv_rows(path)
+        header, rows = read_csv_rows(path)
     elif suffix in (".xlsx", ".xlsm"):
         header, rows = _read_xlsx_rows(path, sheet)
     else:

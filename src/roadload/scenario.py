@@ -36,6 +36,7 @@ from . import cycles as cyc
 from . import equations as eq
 from .errors import CycleError, InputFileError, ScenarioError
 from .fuels import BUILTIN_FUELS
+from .output import safe_name
 from .units import KM_PER_MILE, N_PER_LBF
 from .yamlio import load_yaml_file, load_yaml_text
 
@@ -49,7 +50,8 @@ Id = Annotated[str, Field(min_length=1, max_length=80)]
 class _Strict(BaseModel):
     """Refuses unknown keys with a did-you-mean, forbids coercion surprises."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+    # allow_inf_nan: a YAML .inf or .nan is never a valid input of the method
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False, allow_inf_nan=False)
 
     @model_validator(mode="before")
     @classmethod
@@ -243,10 +245,13 @@ class Vehicle(_Strict):
         return self
 
 
+Number = Annotated[float, Field(strict=True)]
+
+
 class PhaseSpec(_Strict):
     name: Id
-    start_s: float
-    end_s: float
+    start_s: Number
+    end_s: Number
 
 
 class CycleSpec(_Strict):
@@ -270,6 +275,15 @@ class CycleSpec(_Strict):
             raise ValueError("needs 'file' (a CSV or .xlsx path) or 'breakpoints' [[t_s, v], ...]")
         if inline and not self.name:
             raise ValueError("a cycle given by inline breakpoints needs a 'name'")
+        if self.sheet and not str(self.file or "").lower().endswith((".xlsx", ".xlsm")):
+            raise ValueError("'sheet' applies to an .xlsx file only")
+        if "speed_unit" in self.model_fields_set and not inline:
+            raise ValueError(
+                "'speed_unit' applies to inline breakpoints only; a file names its unit in "
+                "its speed column (speed_kmh, speed_m_s or speed_mph)"
+            )
+        if "step_s" in self.model_fields_set and self.breakpoints is False:
+            raise ValueError("'step_s' applies to breakpoints only (a trace keeps its own times)")
         return self
 
 
@@ -321,8 +335,8 @@ class SweepStudy(_Study):
     kind: Literal["sweep"]
     field: str
     values: Annotated[list[Annotated[float, Field(strict=True)]], Field(min_length=1)] | RangeSpec
-    vehicles: list[Id] | None = None
-    cycles: list[str] | None = None
+    vehicles: Annotated[list[Id], Field(min_length=1)] | None = None
+    cycles: Annotated[list[str], Field(min_length=1)] | None = None
 
     def value_list(self) -> list[float]:
         return self.values.values() if isinstance(self.values, RangeSpec) else list(self.values)
@@ -332,8 +346,8 @@ class ModelsStudy(_Study):
     """The same vehicles under each rolling-resistance and each rotating-mass model."""
 
     kind: Literal["models"]
-    vehicles: list[Id] | None = None
-    cycles: list[str] | None = None
+    vehicles: Annotated[list[Id], Field(min_length=1)] | None = None
+    cycles: Annotated[list[str], Field(min_length=1)] | None = None
     rolling_resistance: Annotated[list[RollingResistance], Field(min_length=1)] = [
         SpeedLinearRolling(),
         StaticKineticRolling(model="static_kinetic"),
@@ -356,7 +370,7 @@ class SolveStudy(_Study):
     cycle: str
     figure: str = "hybrid_fuel_l_100km"
     target: Annotated[float, Field(strict=True)] | TargetFigure
-    bounds: tuple[float, float]
+    bounds: tuple[Number, Number]
     step: Positive | None = None
     """Step of the sweep written beside the solution; default: 12 steps over the bounds."""
     published_value: Annotated[float, Field(strict=True)] | None = None
@@ -431,11 +445,15 @@ class Scenario:
 
     @property
     def input_files(self) -> list[Path]:
-        """The scenario file and every user cycle file it read (not built-ins)."""
+        """The scenario file, every user cycle file and every reference series it reads."""
         files = [self.path] if self.path else []
         for c in self.cycles:
             if not c.builtin:
                 files.extend(c.input_files)
+        base = self.path.parent if self.path else Path.cwd()
+        for _, study in self.studies:
+            if study.kind == "compare" and (base / study.file).is_file():
+                files.append(base / study.file)
         return list(dict.fromkeys(files))
 
     def vehicle(self, vehicle_id: str) -> Vehicle:
@@ -581,11 +599,11 @@ def _resolve_inheritance(raw_vehicles: list, path: Path | None) -> list:
             parent = resolve(pi, pv, (*chain, parent_id))
             # a road-load description and C_D/A_f/f_r replace each other whole
             if "road_load" in v:
-                drop = {"name", *ROAD_LOAD_REPLACES}
+                drop = {"id", "name", *ROAD_LOAD_REPLACES}
             elif any(k in v for k in ROAD_LOAD_REPLACES):
-                drop = {"name", "road_load"}
+                drop = {"id", "name", "road_load"}
             else:
-                drop = {"name"}
+                drop = {"id", "name"}
             out = {
                 **{k: val for k, val in parent.items() if k not in drop},
                 **{k: val for k, val in v.items() if k != "inherits"},
@@ -653,6 +671,27 @@ def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
         raise ScenarioError(path, [(where, str(exc))]) from None
 
 
+def output_key(name: str) -> str:
+    """Ids with the same key write the same files: ``a`` and ``a/``, ``Car`` and ``car``."""
+    return safe_name(name).casefold()
+
+
+def _name_collisions(what: str, ids: list[str], suffix: str) -> list[tuple[str, str]]:
+    problems, first = [], {}
+    for i, name in enumerate(ids):
+        key = output_key(name)
+        if key in first and ids[first[key]] != name:
+            problems.append(
+                (
+                    f"{what}[{i}]{suffix}",
+                    f"{name!r} and {ids[first[key]]!r} ({what}[{first[key]}]) would write the "
+                    f"same files ({key!r}); make them differ in more than case or punctuation",
+                )
+            )
+        first.setdefault(key, i)
+    return problems
+
+
 def parse_scenario(text: str, path: str | Path | None = None) -> Scenario:
     """Validate scenario YAML text; cycle files are relative to ``path``'s folder."""
     path = Path(path) if path is not None else None
@@ -676,6 +715,20 @@ def parse_scenario(text: str, path: str | Path | None = None) -> Scenario:
     for i, n in enumerate(names):
         if n in names[:i]:
             problems.append((f"cycles[{i}]", f"cycle {n!r} is listed twice"))
+    problems += _name_collisions("vehicles", [v.id for v in spec.vehicles], ".id")
+    problems += _name_collisions("cycles", names, "")
+    seen_refs: dict[tuple[str, str], int] = {}
+    for i, r in enumerate(spec.references):
+        key = (r.vehicle, _cycle_key(r.cycle))
+        if key in seen_refs:
+            problems.append(
+                (
+                    f"references[{i}]",
+                    f"a second reference for vehicle {r.vehicle!r} on {r.cycle!r} "
+                    f"(the first is references[{seen_refs[key]}]); give one per vehicle and cycle",
+                )
+            )
+        seen_refs.setdefault(key, i)
     vids = {v.id for v in spec.vehicles}
     for i, r in enumerate(spec.references):
         if r.vehicle not in vids:
@@ -729,10 +782,13 @@ def _validate_studies(scenario: Scenario, raws: list) -> None:
                     else f"{scenario.path}: {label}: {msg}"
                 )
             continue
-        if study.id in seen:
-            scenario.study_errors.append(f"{scenario.path}: {label}: id: duplicate study id")
+        if output_key(study.id) in seen:
+            scenario.study_errors.append(
+                f"{scenario.path}: {label}: id: another study has this id, or one that writes "
+                "the same files"
+            )
             continue
-        seen.add(study.id)
+        seen.add(output_key(study.id))
         scenario.studies.append((i, study))
 
 

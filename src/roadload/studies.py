@@ -8,9 +8,7 @@ other results and studies are unaffected.
 
 from __future__ import annotations
 
-import csv
 import difflib
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,7 +19,7 @@ from scipy.optimize import brentq
 
 from . import equations as eq
 from .columns import SUMMARY_FIELDS
-from .cycles import canonical_name
+from .cycles import canonical_name, parse_number, read_csv_rows
 from .engine import interval_table, sweep_sums
 from .errors import RoadloadError
 from .parameters import GAMMA_MODELS, ROLLING_MODELS, constant_parameters, vehicle_parameters
@@ -58,6 +56,8 @@ class StudyResult:
 
 
 FIGURES = tuple(f.name for f in SUMMARY_FIELDS)
+MAX_VALUES = 1_000_000
+"""Most values a study evaluates (a sweep's range is refused beyond it, likewise here)."""
 RollingModels = SpeedLinearRolling | StaticKineticRolling | ConstantRolling
 
 
@@ -428,6 +428,14 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy):
     at_solution = figure_at(solution)
 
     step = study.step or (hi - lo) / 12
+    if (hi - lo) / step > MAX_VALUES:
+        raise StudyError(
+            scenario,
+            index,
+            study,
+            "step",
+            f"{step:g} gives more than {MAX_VALUES:,} values over the bounds; use a larger step",
+        )
     values = np.unique(np.r_[np.arange(lo, hi + step * 1e-9, step), solution])
     rows = sweep_rows(cycle, vehicle, scenario.constants, parameter, values)
     column = column_of(field)
@@ -460,7 +468,11 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy):
         data["published_value"] = study.published_value
         data["published_source"] = study.published_source
         data["difference"] = float(solution) - study.published_value
-        data["difference_pct"] = eq.difference_pct(study.published_value, float(solution))
+        data["difference_pct"] = (
+            eq.difference_pct(study.published_value, float(solution))
+            if study.published_value
+            else None
+        )
     title = study.title or f"{column} at which {study.figure} meets the target"
     return StudyResult(study.id, "solve", title, table, data)
 
@@ -498,14 +510,11 @@ def read_reference_series(path: Path) -> pd.DataFrame:
     """
     from .errors import InputFileError
 
-    try:
-        with path.open(newline="", encoding="utf-8-sig") as fh:
-            rows = list(csv.reader(fh))
-    except FileNotFoundError:
-        raise InputFileError(path, None, "file not found") from None
-    if not rows:
-        raise InputFileError(path, None, "the file is empty")
-    header = [h.strip() for h in rows[0]]
+    header, rows = read_csv_rows(path)  # raises for a missing, unreadable or empty file
+    header = [h.strip() for h in header]
+    twice = sorted({h for h in header if header.count(h) > 1})
+    if twice:
+        raise InputFileError(path, "row 1", f"column {twice[0]!r} appears more than once")
     allowed = ["time_s", *REFERENCE_SIGNALS, TORQUE_COLUMN]
     for h in header:
         if h not in allowed:
@@ -516,22 +525,20 @@ def read_reference_series(path: Path) -> pd.DataFrame:
             )
     if "time_s" not in header:
         raise InputFileError(path, "row 1", "no 'time_s' column")
-    data = np.empty((len(rows) - 1, len(header)))
-    for r, row in enumerate(rows[1:]):
+    data = np.empty((len(rows), len(header)))
+    for r, (line, row) in enumerate(rows):
         for j, name in enumerate(header):
             cell = row[j] if j < len(row) else ""
             try:
-                data[r, j] = float(cell)
+                data[r, j] = parse_number(cell)
             except ValueError:
                 raise InputFileError(
-                    path, f"row {r + 2}", f"column '{name}': {cell!r} is not a number"
+                    path, f"row {line}", f"column '{name}': {cell!r} is not a finite number"
                 ) from None
-            if not math.isfinite(data[r, j]):
-                raise InputFileError(path, f"row {r + 2}", f"column '{name}' is not finite")
     df = pd.DataFrame(data, columns=header)
     bad = np.flatnonzero(np.diff(df["time_s"].to_numpy()) <= 0)
     if bad.size:
-        raise InputFileError(path, f"row {bad[0] + 3}", "time must increase strictly")
+        raise InputFileError(path, f"row {rows[bad[0] + 1][0]}", "time must increase strictly")
     if len(df) < 2:
         raise InputFileError(path, None, "needs at least 2 rows")
     return df
@@ -660,6 +667,11 @@ def run_studies(scenario: Scenario) -> tuple[list, list[str]]:
             results.append(RUNNERS[study.kind](scenario, index, study))
         except StudyError as exc:
             errors.append(str(exc))
+        except Exception as exc:  # a bug: say which study, keep the others
+            errors.append(
+                f"{scenario.path or '<scenario>'}: studies[{index}] ({study.id}): internal "
+                f"error {type(exc).__name__}: {exc}"
+            )
     return results, errors
 
 

@@ -371,9 +371,11 @@ def _fuel_marks(ax, d: dict, ends: list[int]):
         lines = []
         for kind, key in (("conventional", "fuel_cum_l"), ("hybrid", "hybrid_fuel_cum_l")):
             y = float(d[key][i])
-            per100 = y * 100.0 / dist if dist > 0 else float("nan")
             ax.plot([x], [y], marker="o", ms=3, color=COLORS[kind], zorder=5)
-            lines.append((f"{per100:.2f} L/100 km ({y:.3f} L)", COLORS[kind]))
+            if dist > 0:  # no consumption per distance before the car has moved
+                lines.append((f"{y * 100.0 / dist:.2f} L/100 km ({y:.3f} L)", COLORS[kind]))
+            else:
+                lines.append((f"{y:.3f} L", COLORS[kind]))
         y = float(d["fuel_cum_l"][i])
         for k, (text, color) in enumerate(reversed(lines)):
             ax.annotate(

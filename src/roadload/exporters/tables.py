@@ -29,7 +29,7 @@ def _clean(value):
 
 
 def _records(df: pd.DataFrame) -> list[dict]:
-    return [{k: _clean(v) for k, v in row.items()} for row in df.to_dict(orient="records")]
+    return [_jsonable(row) for row in df.to_dict(orient="records")]
 
 
 def table_path(folder: Path, vehicle_id: str, cycle_name: str) -> Path:
@@ -59,15 +59,18 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
     atomic_write_text(path, json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
     written.append(path)
     for study in result.studies:
-        base = folder / "studies" / safe_name(study.id)
-        atomic_write_text(base.with_suffix(".csv"), _csv(study.table))
-        payload = json.dumps(_jsonable(study.data), indent=2, ensure_ascii=False) + "\n"
-        atomic_write_text(base.with_suffix(".json"), payload)
-        written += [base.with_suffix(".csv"), base.with_suffix(".json")]
+        # names built by appending: an id like "mass.v1" must not lose its ".v1"
+        name = safe_name(study.id)
+        studies = folder / "studies"
+        atomic_write_text(studies / f"{name}.csv", _csv(study.table))
+        # the JSON holds the study's details and, like the CSV, every row
+        payload = {**_jsonable(study.data), "rows": _records(study.table)}
+        text = json.dumps(payload, indent=2, ensure_ascii=False) + "\n"
+        atomic_write_text(studies / f"{name}.json", text)
+        written += [studies / f"{name}.csv", studies / f"{name}.json"]
         if study.series is not None:
-            path = base.with_name(base.name + "_series.csv")
-            atomic_write_text(path, _csv(study.series))
-            written.append(path)
+            atomic_write_text(studies / f"{name}_series.csv", _csv(study.series))
+            written.append(studies / f"{name}_series.csv")
     return written
 
 

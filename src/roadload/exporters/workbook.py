@@ -30,14 +30,11 @@ place of the method.
 from __future__ import annotations
 
 import ast
-import contextlib
 import json
 import math
 import numbers
-import os
 import re
-import tempfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,7 +52,7 @@ from ..columns import (
     model_key,
 )
 from ..errors import ExportError
-from ..output import safe_name
+from ..output import safe_name, staged_file
 from ..parameters import (
     CONSTANT_PARAMETERS,
     GAMMA_MODELS,
@@ -536,23 +533,6 @@ def plan_sheets(result: ScenarioResult) -> tuple[dict[str, dict[str, str]], list
 def _cached(value: float, error: str = "#NUM!"):
     """A formula's cached result: the engine's number, or an error code for NaN/inf."""
     return value if math.isfinite(value) else error
-
-
-@contextlib.contextmanager
-def _staged_file(path: Path) -> Iterator[Path]:
-    """A temporary file beside ``path``, renamed into place when the body succeeds."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
 
 
 class _Formats:
@@ -1123,7 +1103,7 @@ def write_workbook(result: ScenarioResult, folder: Path, context: dict) -> list[
     """
     names, plans = plan_sheets(result)
     path = Path(folder) / f"{safe_name(result.scenario.id)}.xlsx"
-    with _staged_file(path) as tmp:
+    with staged_file(path) as tmp:
         wb = xlsxwriter.Workbook(
             str(tmp),
             {
