@@ -23,8 +23,9 @@ studies:
     values: [5.5, 10, 20, 30]
   - id: gamma-models
     kind: models
-    title: Gamma by Eq. (8) at 20 km/h against Eq. (7) with the same value
+    title: Gamma by Eq. (8), by Eq. (7) and as a constant, all 1.317 at 20 km/h
     rolling_resistance: [{model: speed_linear}]
     rotating_masses:
       - {model: speed_based, reference_speed_kmh: 20}
       - {model: gear_ratio, overall_ratio: 10.536}   # Table 2: gives gamma = 1.317
+      - {model: constant, gamma: 1.317}               # the same value, at every speed

@@ -45,6 +45,9 @@ cycles:
       - {name: "+A1", start_s: 25, end_s: 45}
   - name: "hill[1]"
     breakpoints: [[0, 0], [20, 50], [30, 50], [50, 0]]
+# (ids that would write the same report files, such as "x/y" and "x:y" or "Car" and
+# "car", are refused by the scenario loader; sheet-name collisions after shortening
+# are tested here with the long ids, and in isolation in test_sheet_names_collide...)
 vehicles:
   - id: a-very-long-vehicle-identifier-number-one
     name: "=1+1"
@@ -64,11 +67,11 @@ vehicles:
     inherits: a-very-long-vehicle-identifier-number-one
     mass_kg: 1200
     rotating_masses: {model: gear_ratio, overall_ratio: 12}
-  - id: "x:y"
+  - id: "x:z"
     inherits: a-very-long-vehicle-identifier-number-one
     mass_kg: 1250
     rotating_masses: {model: constant, gamma: 1.1}
-  - id: Car
+  - id: Car2
     inherits: a-very-long-vehicle-identifier-number-one
     mass_kg: 1300
     drag_coefficient: 0.33
