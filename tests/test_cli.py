@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -157,3 +158,18 @@ def test_two_scenarios_with_one_id_in_one_run(tmp_path, write):
     )
     summary = pd.read_csv(tmp_path / "out" / "test" / "summary.csv")
     assert summary["fuel_l_100km"].iloc[0] == pytest.approx(6.2032, abs=5e-5)  # the first
+
+
+def test_progress_lines_on_a_terminal_unless_quiet(tmp_path, monkeypatch):
+    import roadload.cli
+
+    monkeypatch.setattr(roadload.cli, "stderr_is_terminal", lambda: True)
+    args = [SCENARIOS / "paper_table1.yaml", "--out", tmp_path, "--format", "csv"]
+    loud = run(*args)
+    assert loud.exit_code == 0
+    assert re.fullmatch(
+        rf"paper-table1: 1 vehicle\(s\) x 5 cycle\(s\) = 5 run\(s\) -> "
+        rf"{re.escape(str(tmp_path / 'paper-table1'))} \(\d+\.\d s\)\n",
+        loud.stderr,
+    )
+    assert run(*args, "--quiet").stderr == ""

@@ -18,6 +18,11 @@ from .scenario import load_scenario, output_key
 SCENARIO_SUFFIXES = (".yaml", ".yml")
 
 
+def stderr_is_terminal() -> bool:
+    """Progress lines go to a terminal only (not to a pipe, a file or CI's log)."""
+    return sys.stderr.isatty()
+
+
 def expand_paths(paths: tuple[str, ...]) -> list[Path]:
     """Files as given; folders become their *.yaml/*.yml files, sorted."""
     out: list[Path] = []
@@ -98,7 +103,7 @@ def main(scenarios: tuple[str, ...], out: Path, formats: tuple[str, ...], quiet:
     road loads and wheel force per interval of a drive cycle, fuel from the work,
     and the saving of a mild hybrid that recovers braking work.
     """
-    progress = not quiet and sys.stderr.isatty()
+    progress = not quiet and stderr_is_terminal()
     files = expand_paths(scenarios)
     if not files:
         raise click.UsageError("no scenario files found in " + ", ".join(scenarios))

@@ -418,7 +418,7 @@ def fuel_cumulative(d: dict) -> str:
             a.plot(t, d["hybrid_fuel_cum_l"], color=COLORS["hybrid"], lw=1.3, label=hyb)
             a.set_ylabel(f"Cumulative fuel [{unit_text(BY_NAME['fuel_cum_l'].unit)}]")
             a.set_xlabel(axis_label("time_s", "Time"))
-        top = float(d["fuel_cum_l"][-1])
+        top = max(float(d["fuel_cum_l"][-1]), 1e-9)  # a cycle that burns no fuel: 0 to ~0
         ax.set_xlim(float(t[0]), float(t[-1]))
         # room above the last point for its two lines of values
         ax.set_ylim(bottom=min(0.0, float(d["hybrid_fuel_cum_l"].min())), top=top / 0.8)
