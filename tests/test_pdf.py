@@ -339,3 +339,27 @@ def test_formatting_of_numbers_and_symbols():
         '<span class="sym"><i>F</i><sub>W,X</sub></span>'
     )
     assert pdf_exporter.unit_html("kg/m3") == "kg/m\u00b3"
+
+
+def test_a_road_load_vehicle_shows_its_equation_instead_of_eq5(tmp_path):
+    text = """\
+scenario: coast
+title: Road-load coefficients only
+cycles: [us06]
+vehicles:
+  - id: coast
+    mass_kg: 1200
+    road_load: {f0_lbf: 26.5, f1_lbf_per_mph: 0.27, f2_lbf_per_mph2: 0.0163}
+    engine_efficiency: 0.24
+    driveline_efficiency: 0.92
+    recovery_efficiency: 0.65
+    fuel: E10
+"""
+    path = tmp_path / "coast.yaml"
+    path.write_text(text)
+    result = roadload.run_scenario(roadload.load_scenario(path))
+    (pdf,) = pdf_exporter.write_pdf(result, tmp_path / "out", report_context(result))
+    words = re.sub(r"\s+", " ", "\n".join(_pages(pypdf.PdfReader(pdf))))
+    assert "road-load (coast-down) coefficients, V in km/h, in place of Eq. (2)-(5)" in words
+    assert "aerodynamic resistance in still air" not in words  # Eq. (5) does not apply
+    assert "Road-load constant term" in words  # f0 in the vehicle's parameter table

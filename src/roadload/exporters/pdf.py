@@ -313,6 +313,7 @@ EQUATIONS: tuple[Equation, ...] = (
         "5",
         r"R_a = \dfrac{1}{2}\,\rho_{air}\,C_D\,A_f\,v^2",
         "aerodynamic resistance in still air, v in m/s.",
+        "drag",
     ),
     Equation(
         "RL",
@@ -1042,6 +1043,7 @@ def document(result: ScenarioResult, context: dict) -> tuple[dict, list[FigureRe
     has_refs = "reference_fuel_l_100km" in result.summary.columns
     models = {model_key(v, "rolling_resistance") for v in sc.vehicles}
     models |= {model_key(v, "rotating_masses") for v in sc.vehicles}
+    models |= {model_key(v, "aero") for v in sc.vehicles}
 
     # 4. method: the equation images (drawn with the other figures)
     equations = []
