@@ -305,6 +305,8 @@ def read_csv_rows(path: Path):
         raise CycleError(path, None, "file not found") from None
     except UnicodeDecodeError as exc:
         raise CycleError(path, None, f"not UTF-8 text ({exc.reason})") from None
+    except OSError as exc:
+        raise CycleError(path, None, f"cannot be read ({exc.strerror})") from None
     return header, rows
 
 

@@ -26,6 +26,21 @@ from .scenario import Constants, Vehicle
 from .summary import SUM_COLUMNS
 
 
+def discretisation_rules() -> list[str]:
+    """The discretisation conventions, one sentence each, as this module's docstring states them.
+
+    The workbook and the PDF print these, so the rules are written once, here.
+    """
+    rules: list[str] = []
+    for line in (__doc__ or "").splitlines():
+        text = line.strip()
+        if text.startswith("* "):
+            rules.append(text[2:])
+        elif text and rules and line.startswith("  "):
+            rules[-1] += " " + text
+    return rules
+
+
 def rolling_resistance_coefficient(model: str, speed_kmh, params: dict):
     """f_r [-] over the cycle for the chosen model (Eq. 3, Eq. 4 or constant)."""
     if model == "speed_linear":

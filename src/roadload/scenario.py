@@ -34,10 +34,10 @@ from pydantic_core import PydanticCustomError
 
 from . import cycles as cyc
 from . import equations as eq
-from .errors import CycleError, InputFileError, ScenarioError
+from .errors import InputFileError, ScenarioError
 from .fuels import BUILTIN_FUELS
 from .output import safe_name
-from .units import KM_PER_MILE, N_PER_LBF
+from .units import KM_PER_MILE, N_PER_LBF, SPEED_UNITS_TO_KMH
 from .yamlio import load_yaml_file, load_yaml_text
 
 # strict: a YAML `true` or "1200" is not a number here (ints are accepted)
@@ -622,9 +622,7 @@ def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
                 return cyc.load_builtin(entry)
             candidate = (base / entry) if not Path(entry).is_absolute() else Path(entry)
             if candidate.suffix.lower() in (".csv", ".xlsx", ".xlsm"):
-                if not candidate.is_file():
-                    raise CycleError(candidate, None, "file not found")
-                return cyc.read_cycle_file(candidate)
+                return cyc.read_cycle_file(candidate)  # the reader says if it is missing
             close = difflib.get_close_matches(
                 entry.lower(), cyc.builtin_names() + list(cyc.aliases()), n=1
             )
@@ -644,8 +642,6 @@ def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
         phases = [cyc.Phase(p.name, p.start_s, p.end_s) for p in entry.phases]
         meta = {"title": entry.title} if entry.title else {}
         if isinstance(entry.breakpoints, list):
-            from .units import SPEED_UNITS_TO_KMH
-
             ts = [b[0] for b in entry.breakpoints]
             vs = SPEED_UNITS_TO_KMH[entry.speed_unit](
                 np.asarray([b[1] for b in entry.breakpoints], dtype=float)
@@ -653,11 +649,8 @@ def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
             return cyc.cycle_from_breakpoints(
                 entry.name, ts, vs, step_s=entry.step_s, phases=phases, path=None, **meta
             )
-        file = base / entry.file
-        if not file.is_file():
-            raise CycleError(file, None, "file not found")
         return cyc.read_cycle_file(
-            file,
+            base / entry.file,
             name=entry.name,
             phases=phases,
             sheet=entry.sheet,

@@ -21,7 +21,7 @@ from . import equations as eq
 from .columns import SUMMARY_FIELDS
 from .cycles import canonical_name, parse_number, read_csv_rows
 from .engine import interval_table, sweep_sums
-from .errors import RoadloadError
+from .errors import InputFileError, RoadloadError
 from .parameters import GAMMA_MODELS, ROLLING_MODELS, constant_parameters, vehicle_parameters
 from .scenario import (
     CompareStudy,
@@ -37,6 +37,7 @@ from .scenario import (
     _pydantic_problems,
 )
 from .summary import figures_from_sums, totals
+from .units import split_unit
 
 
 @dataclass
@@ -478,11 +479,9 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy):
 
 
 def _unit(field: str) -> str:
-    leaf = column_of(field)
-    for suffix, unit in (("_kg", " kg"), ("_kmh", " km/h"), ("_m2", " m2"), ("_n", " N")):
-        if leaf.endswith(suffix):
-            return unit
-    return ""
+    """The field's unit with a leading space, for a message ("1200 kg"), or ""."""
+    unit = split_unit(column_of(field))[1]
+    return f" {unit}" if unit else ""
 
 
 # --------------------------------------------------------------------------
@@ -508,8 +507,6 @@ def read_reference_series(path: Path) -> pd.DataFrame:
     ``transmission_torque_nm`` (the drivetrain's TransTrq) may be given with
     ``force_wheel_n`` (FwX) to derive the rolling resistance by Eq. (21).
     """
-    from .errors import InputFileError
-
     header, rows = read_csv_rows(path)  # raises for a missing, unreadable or empty file
     header = [h.strip() for h in header]
     twice = sorted({h for h in header if header.count(h) > 1})
@@ -579,8 +576,6 @@ def moving_average(x: np.ndarray, samples: int) -> np.ndarray:
 
 
 def run_compare(scenario: Scenario, index: int, study: CompareStudy):
-    from .errors import InputFileError
-
     (vehicle,) = _vehicles(scenario, index, study, [study.vehicle])
     (cycle,) = _cycles(scenario, index, study, [study.cycle], field="cycle")
     base = scenario.path.parent if scenario.path else Path.cwd()

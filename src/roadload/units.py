@@ -53,3 +53,39 @@ SPEED_UNITS_TO_KMH = {
     "mph": speed_kmh_from_mph,
 }
 """Speed column suffixes a cycle file may use, with their conversion to km/h."""
+
+
+UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (
+    ("_l_100km", "L/100 km"),
+    ("_n_per_kmh2", "N/(km/h)2"),
+    ("_n_per_kmh", "N/(km/h)"),
+    ("_mj_kg", "MJ/kg"),
+    ("_kg_m3", "kg/m3"),
+    ("_m_s2", "m/s2"),
+    ("_m_s", "m/s"),
+    ("_kmh", "km/h"),
+    ("_mph", "mph"),
+    ("_pct", "%"),
+    ("_kg", "kg"),
+    ("_km", "km"),
+    ("_m2", "m2"),
+    ("_mj", "MJ"),
+    ("_nm", "N m"),
+    ("_j", "J"),
+    ("_n", "N"),
+    ("_l", "L"),
+    ("_s", "s"),
+    ("_m", "m"),
+)
+"""Name suffix -> unit as printed, the grammar of the table above (longest suffix first)."""
+
+
+def split_unit(name: str) -> tuple[str, str]:
+    """(name without its unit suffix, unit) of a quantity's name; the unit is "" if none.
+
+    ``split_unit("reference_speed_kmh") == ("reference_speed", "km/h")``
+    """
+    for suffix, unit in UNIT_SUFFIXES:
+        if name.endswith(suffix) and len(name) > len(suffix):
+            return name[: -len(suffix)], unit
+    return name, ""

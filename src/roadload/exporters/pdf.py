@@ -57,8 +57,9 @@ from ..parameters import (
     vehicle_parameters,
 )
 from ..run import ScenarioResult, StudyResult
+from ..units import split_unit
 from . import figures as figs
-from .tables import _csv
+from .tables import csv_text
 
 PDF_VARIANT = "pdf/a-3b"
 WORKERS = 2
@@ -67,23 +68,6 @@ WORKERS = 2
 FIELD_BY_NAME = {f.name: f for f in (*SUMMARY_FIELDS, *REFERENCE_FIELDS)}
 DECIMALS = {"L/100 km": 2, "%": 2, "km": 3, "s": 0, "L": 3, "MJ": 3, "N": 0, "kg": 0}
 """Decimals printed for a value by its unit; other numbers get 4 significant digits."""
-
-_UNIT_SUFFIXES = (
-    ("_l_100km", "L/100 km"),
-    ("_pct", "%"),
-    ("_kmh", "km/h"),
-    ("_kg", "kg"),
-    ("_km", "km"),
-    ("_m_s2", "m/s2"),
-    ("_m_s", "m/s"),
-    ("_m2", "m2"),
-    ("_mj", "MJ"),
-    ("_j", "J"),
-    ("_n", "N"),
-    ("_l", "L"),
-    ("_s", "s"),
-)
-"""Unit of a study column that is in no registry, from its name's suffix."""
 
 
 # -- formatting --------------------------------------------------------------------
@@ -159,10 +143,8 @@ def field_label(name: str) -> tuple[str, str, str]:
     if name in PARAMETER_BY_NAME:
         p = PARAMETER_BY_NAME[name]
         return p.label, p.symbol, p.unit
-    for suffix, unit in _UNIT_SUFFIXES:
-        if name.endswith(suffix) and len(name) > len(suffix):
-            return name[: -len(suffix)].replace("_", " "), "", unit
-    return name.replace("_", " "), "", ""
+    base, unit = split_unit(name)  # a study column in no registry: its name's suffix
+    return base.replace("_", " "), "", unit
 
 
 def _capital(text: str) -> str:
@@ -432,14 +414,7 @@ def _applies(eq: Equation, models: set[str], has_references: bool) -> bool:
 
 def _conventions() -> list[str]:
     """The discretisation bullets of :mod:`roadload.engine`'s docstring, plus phases."""
-    doc = engine.__doc__ or ""
-    bullets: list[str] = []
-    for line in doc.splitlines():
-        s = line.strip()
-        if s.startswith("* "):
-            bullets.append(s[2:])
-        elif s and bullets and line.startswith("  "):
-            bullets[-1] += " " + s
+    bullets = engine.discretisation_rules()
     phase_doc = " ".join((Phase.__doc__ or "").split("\n\n", 1)[-1].split())
     if phase_doc:
         bullets.append(phase_doc)
@@ -1313,7 +1288,7 @@ def attachments(result: ScenarioResult, context: dict) -> list[Embedded]:
         ("summary.csv", result.summary, "summary per vehicle and cycle"),
         ("summary_phases.csv", result.phases, "summary per vehicle, cycle and phase"),
     ):
-        out.append(Embedded(name, _csv(df).encode("utf-8"), what, "Data"))
+        out.append(Embedded(name, csv_text(df).encode("utf-8"), what, "Data"))
     return out
 
 

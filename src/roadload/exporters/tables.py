@@ -14,10 +14,6 @@ from ..run import ScenarioResult
 
 def csv_text(df: pd.DataFrame) -> str:
     """A table as written to CSV (exporters that embed CSV use this too)."""
-    return _csv(df)
-
-
-def _csv(df: pd.DataFrame) -> str:
     # repr-precision floats (round-trip exact), empty cells for missing values
     return df.to_csv(index=False, lineterminator="\n")
 
@@ -41,10 +37,10 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
     written = []
     for (vehicle_id, cycle_name), table in result.tables.items():
         path = table_path(folder, vehicle_id, cycle_name)
-        atomic_write_text(path, _csv(table))
+        atomic_write_text(path, csv_text(table))
         written.append(path)
     for name, df in (("summary.csv", result.summary), ("summary_phases.csv", result.phases)):
-        atomic_write_text(folder / name, _csv(df))
+        atomic_write_text(folder / name, csv_text(df))
         written.append(folder / name)
     doc = {
         "scenario": result.scenario.id,
@@ -62,14 +58,14 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
         # names built by appending: an id like "mass.v1" must not lose its ".v1"
         name = safe_name(study.id)
         studies = folder / "studies"
-        atomic_write_text(studies / f"{name}.csv", _csv(study.table))
+        atomic_write_text(studies / f"{name}.csv", csv_text(study.table))
         # the JSON holds the study's details and, like the CSV, every row
         payload = {**_jsonable(study.data), "rows": _records(study.table)}
         text = json.dumps(payload, indent=2, ensure_ascii=False) + "\n"
         atomic_write_text(studies / f"{name}.json", text)
         written += [studies / f"{name}.csv", studies / f"{name}.json"]
         if study.series is not None:
-            atomic_write_text(studies / f"{name}_series.csv", _csv(study.series))
+            atomic_write_text(studies / f"{name}_series.csv", csv_text(study.series))
             written.append(studies / f"{name}_series.csv")
     return written
 

@@ -562,22 +562,6 @@ def _write_strings(ws, row: int, col: int, texts: Sequence[str], fmt=None) -> No
             ws.write_string(row, col + j, str(text), fmt)
 
 
-def _discretisation_lines() -> list[str]:
-    """The engine's discretisation conventions, from :mod:`roadload.engine`'s docstring."""
-    doc = engine.__doc__ or ""
-    items, current = [], None
-    for line in doc.splitlines():
-        stripped = line.strip()
-        if stripped.startswith("* "):
-            current = [stripped[2:]]
-            items.append(current)
-        elif current is not None and stripped:
-            current.append(stripped)
-        else:
-            current = None
-    return [" ".join(item) for item in items]
-
-
 PARAM_VEHICLE_WIDTH = 24
 """Width of a vehicle's column on the Parameters sheet [characters]."""
 LINE_HEIGHT_PT = 15.0
@@ -600,6 +584,17 @@ def _fit_row(ws, row: int, cells: Sequence[tuple[str, float]]) -> None:
 
 
 ABOUT_WIDTHS = (24, 90, 68)
+
+
+def _paragraphs(ws, row: int, f: _Formats, heading: str, lines) -> int:
+    """A heading, then one wrapped paragraph a row in column B; returns the row after a gap."""
+    ws.write_string(row, 0, heading, f.head)
+    row += 1
+    for line in lines:
+        _fit_row(ws, row, [(line, ABOUT_WIDTHS[1])])
+        ws.write_string(row, 1, line, f.wrap)
+        row += 1
+    return row + 1
 
 
 def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, plans) -> None:
@@ -638,23 +633,9 @@ def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, pla
         ws.write_string(row, 1, "(none: the scenario was given as text and uses built-in cycles)")
         row += 1
     row += 1
-    ws.write_string(row, 0, "Method", f.head)
-    row += 1
-    for line in METHOD_LINES:
-        _fit_row(ws, row, [(line, ABOUT_WIDTHS[1])])
-        ws.write_string(row, 1, line, f.wrap)
-        row += 1
-    row += 1
-    ws.write_string(row, 0, "Discretisation", f.head)
-    row += 1
-    for line in _discretisation_lines():
-        _fit_row(ws, row, [(line, ABOUT_WIDTHS[1])])
-        ws.write_string(row, 1, line, f.wrap)
-        row += 1
-    row += 1
-    ws.write_string(row, 0, "How to use", f.head)
-    row += 1
-    for line in (
+    row = _paragraphs(ws, row, f, "Method", METHOD_LINES)
+    row = _paragraphs(ws, row, f, "Discretisation", engine.discretisation_rules())
+    how_to_use = (
         "The yellow cells of the Parameters sheet are the only inputs of the formulas: change "
         "a mass or a drag coefficient there and every interval, total and chart follows.",
         "Each vehicle x cycle sheet holds the cycle's time, speed and grade as values and every "
@@ -663,11 +644,8 @@ def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, pla
         "Every formula cell also stores the value roadload computed, for readers that do not "
         "recalculate. The Studies sheet, when present, holds " + VALUE_NOTE + ".",
         "Printing gives the charts of each vehicle x cycle sheet on one page, not the data.",
-    ):
-        _fit_row(ws, row, [(line, ABOUT_WIDTHS[1])])
-        ws.write_string(row, 1, line, f.wrap)
-        row += 1
-    row += 1
+    )
+    row = _paragraphs(ws, row, f, "How to use", how_to_use)
     ws.write_string(row, 0, "Sheets", f.head)
     ws.write_string(row, 1, "vehicle / cycle", f.head)
     row += 1
