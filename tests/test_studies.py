@@ -203,13 +203,19 @@ def test_invalid_study_specs_are_reported_one_by_one():
         "  - {id: good, kind: sweep, field: mass_kg, values: [1000]}\n"
     )
     result = run_text(text)
-    # specs are checked when the file is read, values when the study runs
+    # specs are checked when the file is read, values when the study runs; the failures
+    # are listed in the file's order either way
     assert result.errors == [
         "s.yaml: studies[0] (empty): values: empty range: 'to' (1200) is below 'from' (1800)",
-        "s.yaml: studies[2] (odd): kind: unknown study kind 'wobble'; allowed: sweep, models, "
-        "solve, compare",
         "s.yaml: studies[1] (neg): field 'mass_kg': value -5 is not allowed: input should be "
         "greater than 0 (got -5.0)",
+        "s.yaml: studies[2] (odd): kind: unknown study kind 'wobble'; allowed: sweep, models, "
+        "solve, compare",
+    ]
+    assert [(f.index, f.id, f.kind) for f in result.failed_studies] == [
+        (0, "empty", "sweep"),
+        (1, "neg", "sweep"),
+        (2, "odd", "wobble"),
     ]
     assert [s.id for s in result.studies] == ["good"]
 

@@ -65,6 +65,8 @@ class Cycle:
     published_distance_km: float | None = None
     input_files: tuple[Path, ...] = field(default=())
     """Every file read to build the cycle (for checksums in reports)."""
+    grade_column: str | None = None
+    """The column of the file the grade came from (``grade``, ``grade_pct``, ...), or None."""
 
     @property
     def duration_s(self) -> float:
@@ -74,11 +76,59 @@ class Cycle:
     def samples(self) -> int:
         return int(self.time_s.size)
 
+    def facts(self) -> CycleFacts:
+        """Duration, distance, top speed and extremes of the trace (:class:`CycleFacts`)."""
+        return cycle_facts(self.time_s, self.speed_kmh, self.grade)
+
     def phase_index(self) -> np.ndarray:
         """Index into :attr:`phases` of every sample (see :class:`Phase`)."""
         ends = np.array([p.end_s for p in self.phases[:-1]], dtype=float)
         # side="left": a sample at exactly a phase end belongs to that phase.
         return np.searchsorted(ends, self.time_s, side="left")
+
+
+@dataclass(frozen=True)
+class CycleFacts:
+    """What a cycle's trace holds, shown beside every run so that a unit slip is seen.
+
+    A speed in m/s under a ``speed_kmh`` header shows as a 3 km WLTC.
+    """
+
+    samples: int
+    duration_s: float
+    distance_km: float
+    """Trapezoidal distance, as the engine integrates it."""
+    top_speed_kmh: float
+    max_accel_m_s2: float
+    """Largest acceleration of an interval (>= 0)."""
+    max_decel_m_s2: float
+    """Largest deceleration of an interval, as a positive number (>= 0)."""
+    grade_min: float
+    grade_max: float
+    """Grade range [-] (fractions; 0 and 0 for a flat cycle)."""
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+def cycle_facts(time_s: np.ndarray, speed_kmh: np.ndarray, grade: np.ndarray) -> CycleFacts:
+    """:class:`CycleFacts` of a trace (time [s], speed [km/h], grade [-])."""
+    t = np.asarray(time_s, dtype=float)
+    v = np.asarray(speed_kmh, dtype=float) / 3.6
+    dt = np.diff(t)
+    accel = np.diff(v) / dt
+    dist_m = float(np.sum((v[1:] + v[:-1]) / 2.0 * dt))
+    p = np.asarray(grade, dtype=float)
+    return CycleFacts(
+        samples=int(t.size),
+        duration_s=float(t[-1] - t[0]),
+        distance_km=dist_m / 1000.0,
+        top_speed_kmh=float(np.max(speed_kmh)),
+        max_accel_m_s2=max(float(np.max(accel)), 0.0) if accel.size else 0.0,
+        max_decel_m_s2=max(float(-np.min(accel)), 0.0) if accel.size else 0.0,
+        grade_min=float(np.min(p)) if p.size else 0.0,
+        grade_max=float(np.max(p)) if p.size else 0.0,
+    )
 
 
 # --------------------------------------------------------------------------
@@ -370,8 +420,10 @@ def read_cycle_file(
     else:
         raise CycleError(path, None, f"unknown cycle file type {suffix!r}; use .csv or .xlsx")
     time_s, speed_kmh, grade, unit = _parse_table(header, rows, path)
+    grade_col = next((n for n in map(str, header) if n.strip() in GRADE_COLUMNS), None)
     meta.setdefault("speed_unit", unit)
     meta.setdefault("input_files", (path,))
+    meta.setdefault("grade_column", grade_col)
     name = name or path.stem
     if breakpoints:
         if grade is not None and np.any(grade != 0):

@@ -6,7 +6,10 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
+from .cycles import CycleFacts
 from .engine import interval_table
+from .plausibility import scenario_warnings
+from .problems import InputWarning, StudyFailure
 from .scenario import Scenario
 from .studies import StudyResult, run_studies
 from .summary import (
@@ -32,8 +35,17 @@ class ScenarioResult:
     """One row per vehicle, cycle and phase (:data:`PHASE_COLUMNS`)."""
     studies: list[StudyResult] = field(default_factory=list)
     """The scenario's studies that ran, in the order the file lists them."""
-    errors: list[str] = field(default_factory=list)
-    """Messages of the studies that could not run (the rest of the results stand)."""
+    failed_studies: list[StudyFailure] = field(default_factory=list)
+    """The studies that could not run, in the file's order (the rest of the results stand)."""
+    cycle_facts: dict[str, CycleFacts] = field(default_factory=dict)
+    """What each cycle's trace holds (duration, distance, top speed, extremes), by name."""
+    warnings: list[InputWarning] = field(default_factory=list)
+    """Inputs accepted but implausible (see :mod:`roadload.plausibility`)."""
+
+    @property
+    def errors(self) -> list[str]:
+        """The failed studies as messages (file, study, field, message)."""
+        return [str(f) for f in self.failed_studies]
 
     def table(self, vehicle_id: str, cycle_name: str) -> pd.DataFrame:
         return self.tables[(vehicle_id, cycle_name)]
@@ -57,5 +69,7 @@ def run_scenario(scenario: Scenario) -> ScenarioResult:
     if not any(scenario.references):
         summary = summary[list(SUMMARY_COLUMNS)]
     phases = pd.DataFrame(phase_rows, columns=list(PHASE_COLUMNS))
-    studies, errors = run_studies(scenario)
-    return ScenarioResult(scenario, tables, summary, phases, studies, errors)
+    studies, failures = run_studies(scenario)
+    facts = {c.name: c.facts() for c in scenario.cycles}
+    warnings = scenario_warnings(scenario, facts)
+    return ScenarioResult(scenario, tables, summary, phases, studies, failures, facts, warnings)

@@ -37,6 +37,7 @@ from . import equations as eq
 from .errors import InputFileError, ScenarioError
 from .fuels import BUILTIN_FUELS
 from .output import safe_name
+from .problems import StudyFailure
 from .units import KM_PER_MILE, N_PER_LBF, SPEED_UNITS_TO_KMH
 from .yamlio import load_yaml_file, load_yaml_text
 
@@ -440,8 +441,8 @@ class Scenario:
         self.text = text
         self.studies: list[tuple[int, Study]] = []
         """Valid studies with their index in the file."""
-        self.study_errors: list[str] = []
-        """Messages of the studies that failed validation (the rest still runs)."""
+        self.study_errors: list[StudyFailure] = []
+        """The studies that failed validation (the rest still runs)."""
 
     @property
     def input_files(self) -> list[Path]:
@@ -755,12 +756,29 @@ def study_label(index: int, raw) -> str:
 
 def _validate_studies(scenario: Scenario, raws: list) -> None:
     seen: set[str] = set()
+
+    def fail(i, raw, field, message):
+        get = raw.get if isinstance(raw, dict) else (lambda _k, _d=None: None)
+        sid, kind = get("id"), get("kind")
+        scenario.study_errors.append(
+            StudyFailure(
+                index=i,
+                id=sid if isinstance(sid, str) else None,
+                kind=kind if isinstance(kind, str) else None,
+                title=str(get("title") or ""),
+                file=scenario.path,
+                field=field,
+                message=message,
+            )
+        )
+
     for i, raw in enumerate(raws):
-        label = study_label(i, raw)
         if isinstance(raw, dict) and raw.get("kind") not in STUDY_KINDS:
-            scenario.study_errors.append(
-                f"{scenario.path}: {label}: kind: unknown study kind {raw.get('kind')!r}; "
-                f"allowed: {', '.join(STUDY_KINDS)}"
+            fail(
+                i,
+                raw,
+                "kind",
+                f"unknown study kind {raw.get('kind')!r}; allowed: {', '.join(STUDY_KINDS)}",
             )
             continue
         try:
@@ -769,17 +787,10 @@ def _validate_studies(scenario: Scenario, raws: list) -> None:
             for where, msg in _pydantic_problems(err):
                 if where and where.split(".")[0] in STUDY_KINDS:
                     where = where.partition(".")[2]  # drop the union's tag from the path
-                scenario.study_errors.append(
-                    f"{scenario.path}: {label}: {where}: {msg}"
-                    if where
-                    else f"{scenario.path}: {label}: {msg}"
-                )
+                fail(i, raw, where or None, msg)
             continue
         if output_key(study.id) in seen:
-            scenario.study_errors.append(
-                f"{scenario.path}: {label}: id: another study has this id, or one that writes "
-                "the same files"
-            )
+            fail(i, raw, "id", "another study has this id, or one that writes the same files")
             continue
         seen.add(output_key(study.id))
         scenario.studies.append((i, study))

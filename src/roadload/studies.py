@@ -23,6 +23,7 @@ from .cycles import canonical_name, parse_number, read_csv_rows
 from .engine import interval_table, sweep_sums
 from .errors import InputFileError, RoadloadError
 from .parameters import GAMMA_MODELS, ROLLING_MODELS, constant_parameters, vehicle_parameters
+from .problems import StudyFailure
 from .scenario import (
     CompareStudy,
     ConstantRolling,
@@ -65,9 +66,10 @@ RollingModels = SpeedLinearRolling | StaticKineticRolling | ConstantRolling
 class StudyError(RoadloadError):
     def __init__(self, scenario: Scenario, index: int, study, field: str | None, message: str):
         self.message = message
-        where = f"studies[{index}] ({study.id})"
-        head = f"{scenario.path or '<scenario>'}: {where}"
-        super().__init__(f"{head}: {field}: {message}" if field else f"{head}: {message}")
+        self.failure = StudyFailure(
+            index, study.id, study.kind, study.title, scenario.path, field, message
+        )
+        super().__init__(str(self.failure))
 
 
 # --------------------------------------------------------------------------
@@ -654,20 +656,29 @@ def run_compare(scenario: Scenario, index: int, study: CompareStudy):
 RUNNERS = {"sweep": run_sweep, "models": run_models, "solve": run_solve, "compare": run_compare}
 
 
-def run_studies(scenario: Scenario) -> tuple[list, list[str]]:
-    """Every valid study of the scenario; a failing one adds its message to the errors."""
-    results, errors = [], list(scenario.study_errors)
+def run_studies(scenario: Scenario) -> tuple[list[StudyResult], list[StudyFailure]]:
+    """Every valid study of the scenario, and the failures (validation's first)."""
+    results, failures = [], list(scenario.study_errors)
     for index, study in scenario.studies:
         try:
             results.append(RUNNERS[study.kind](scenario, index, study))
         except StudyError as exc:
-            errors.append(str(exc))
+            failures.append(exc.failure)
         except Exception as exc:  # a bug: say which study, keep the others
-            errors.append(
-                f"{scenario.path or '<scenario>'}: studies[{index}] ({study.id}): internal "
-                f"error {type(exc).__name__}: {exc}"
+            failures.append(
+                StudyFailure(
+                    index,
+                    study.id,
+                    study.kind,
+                    study.title,
+                    scenario.path,
+                    None,
+                    f"internal error {type(exc).__name__}: {exc}",
+                    internal=True,
+                )
             )
-    return results, errors
+    failures.sort(key=lambda f: f.index)
+    return results, failures
 
 
 __all__ = [
