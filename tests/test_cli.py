@@ -173,3 +173,147 @@ def test_progress_lines_on_a_terminal_unless_quiet(tmp_path, monkeypatch):
         loud.stderr,
     )
     assert run(*args, "--quiet").stderr == ""
+
+
+# -- exit statuses, --check, --strict, --debug ----------------------------------
+
+SLOW_CYCLE = "[{name: crawl, breakpoints: [[0, 0], [60, 10], [700, 10], [760, 0]]}]"
+
+
+def test_exit_status_3_when_every_scenario_is_written_but_a_study_failed(tmp_path, write):
+    text = scenario_yaml() + (
+        "\nstudies:\n  - {id: s, kind: solve, vehicle: ref-1200, field: mass_kg, cycle: wltc,"
+        " target: 1.0, bounds: [1000, 1100]}\n"
+    )
+    result = run(write("s.yaml", text), "--out", tmp_path / "out", "-f", "csv")
+    assert result.exit_code == 3
+    assert result.stderr.endswith("1 of 1 scenario(s) written with failed studies\n")
+    assert (tmp_path / "out" / "test" / "summary.csv").is_file()
+
+
+def test_ctrl_c_exits_130_without_a_traceback_or_a_partial_file(tmp_path, write, monkeypatch):
+    import roadload.cli
+
+    def interrupted(result, out, formats):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(roadload.cli, "write_report", interrupted)
+    result = run(write("s.yaml", scenario_yaml()), "--out", tmp_path / "out", "-f", "csv")
+    assert result.exit_code == 130
+    assert result.stderr == "interrupted: 0 of 1 scenario(s) done; no partial file was left\n"
+    assert not (tmp_path / "out").exists()
+
+
+def test_sigint_to_the_process_exits_130(tmp_path):
+    import signal
+
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "roadload",
+            str(SCENARIOS / "paper_table1.yaml"),
+            "-o",
+            str(tmp_path / "out"),
+        ],
+        stderr=subprocess.PIPE,
+        env=env,
+    )
+    # wait until it has started writing (its staging folder exists), then interrupt it
+    import time
+
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not list(tmp_path.glob("out/*/.roadload-stage-*")):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=60)[1].decode()
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "interrupted:" in err
+    assert not (tmp_path / "out").exists()  # nothing of the interrupted run stays
+
+
+def test_check_prints_the_cycle_facts_and_writes_nothing(tmp_path):
+    result = run("--check", SCENARIOS / "paper_table1.yaml", "--out", tmp_path / "out")
+    assert result.exit_code == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0] == (
+        f"paper-table1 ({SCENARIOS / 'paper_table1.yaml'}): 1 vehicle(s) x 5 cycle(s), "
+        "0 valid studies, 0 warning(s)"
+    )
+    # WLTC class 3b: 1800 s, 23.266 km, 131.3 km/h (the published figures)
+    assert lines[1].split() == [
+        "wltc_class3b", "1801", "samples", "1800", "s", "23.266", "km", "top", "131.3", "km/h",
+        "accel", "+1.67/-1.50", "m/s2", "grade", "0.0", "to", "0.0", "%",
+    ]  # fmt: skip
+    assert len(lines) == 6
+    assert not (tmp_path / "out").exists()
+
+
+def test_check_reports_a_bad_scenario_with_status_1(tmp_path, write):
+    bad = write("bad.yaml", scenario_yaml().replace("mass_kg: 1200", "mass_kg: -1"))
+    result = run("--check", bad, "--out", tmp_path / "out")
+    assert result.exit_code == 1
+    assert result.stderr == (
+        f"error: {bad}: vehicles[0].mass_kg: input should be greater than 0 (got -1)\n"
+        "1 of 1 scenario(s) invalid\n"
+    )
+
+
+def test_warnings_are_printed_and_strict_makes_them_errors(tmp_path, write):
+    path = write("slow.yaml", scenario_yaml(cycles=SLOW_CYCLE))
+    warning = (
+        f"{path}: cycles[0] (crawl): top speed 10.0 km/h over 13 min: is the speed in m/s "
+        "under a km/h header?"
+    )
+    result = run(path, "--out", tmp_path / "out", "-f", "csv")
+    assert result.exit_code == 0
+    assert result.stderr == f"warning: {warning}\n"
+    assert (tmp_path / "out" / "test" / "summary.csv").is_file()
+    strict = run(path, "--out", tmp_path / "strict", "-f", "csv", "--strict")
+    assert strict.exit_code == 1
+    assert strict.stderr == (
+        f"error: {warning}\nerror: {path}: 1 warning(s) and --strict; not written\n"
+        "1 of 1 scenario(s) failed\n"
+    )
+    assert not (tmp_path / "strict").exists()
+    check = run("--check", path, "--strict")
+    assert check.exit_code == 1
+
+
+def test_an_internal_error_asks_for_a_report_and_debug_shows_the_traceback(
+    tmp_path, write, monkeypatch
+):
+    import roadload.cli
+
+    def bug(scenario):
+        raise ZeroDivisionError("boom")
+
+    monkeypatch.setattr(roadload.cli, "run_scenario", bug)
+    path = write("s.yaml", scenario_yaml())
+    result = run(path, "--out", tmp_path / "out", "-f", "csv")
+    assert result.exit_code == 1
+    assert result.stderr == (
+        f"error: {path}: internal error ZeroDivisionError: boom (a bug in roadload: please "
+        "report it with the scenario; --debug prints the traceback)\n"
+        "1 of 1 scenario(s) failed\n"
+    )
+    debug = run(path, "--out", tmp_path / "out", "-f", "csv", "--debug")
+    assert "Traceback (most recent call last):" in debug.stderr
+    assert 'raise ZeroDivisionError("boom")' in debug.stderr
+
+
+def test_help_documents_the_exit_statuses_and_the_folder_rule():
+    text = " ".join(run("--help").stdout.split())
+    for phrase in (
+        "0 every scenario written",
+        "1 some scenario not written",
+        "2 usage error",
+        "3 every scenario written, but some study could not run",
+        "130 interrupted",
+        "roadload replaces only files it wrote",
+        "--check",
+        "--strict",
+        "--debug",
+    ):
+        assert phrase in text, phrase

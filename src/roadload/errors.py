@@ -52,3 +52,11 @@ class ScenarioError(InputFileError):
 
 class ExportError(RoadloadError):
     """An exporter cannot represent what the scenario asks for."""
+
+
+class OutputError(RoadloadError):
+    """A report folder roadload may not write (not its own, holds an input, in use)."""
+
+
+class UsageError(RoadloadError, ValueError):
+    """A library function called with arguments it does not take (an unknown format, ...)."""

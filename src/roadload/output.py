@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import os
 import re
-import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -19,7 +18,7 @@ def _umask() -> int:
     return mask
 
 
-def _chmod_default(path: Path, directory: bool) -> None:
+def chmod_default(path: Path, directory: bool) -> None:
     """Give a temporary file or folder the mode a plain open() or mkdir() would.
 
     mkstemp and mkdtemp create them private (0600 / 0700); a report is meant to
@@ -46,7 +45,7 @@ def staged_file(path: Path) -> Iterator[Path]:
         yield Path(tmp)
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
-        _chmod_default(Path(tmp), directory=False)
+        chmod_default(Path(tmp), directory=False)
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
@@ -62,35 +61,3 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 
 def atomic_write_text(path: Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
-
-
-@contextlib.contextmanager
-def staged_directory(target: Path) -> Iterator[Path]:
-    """Build a folder under a hidden temporary name; on success it replaces ``target``.
-
-    If the body raises, the partial folder is removed and ``target`` is left as
-    it was: a report folder is either the previous complete one or the new one.
-    """
-    target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.partial-"))
-    try:
-        _chmod_default(stage, directory=True)
-        yield stage
-    except BaseException:
-        shutil.rmtree(stage, ignore_errors=True)
-        raise
-    old = None
-    if target.exists():
-        old = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.old-"))
-        os.rmdir(old)
-        os.replace(target, old)
-    try:
-        os.replace(stage, target)
-    except BaseException:
-        if old is not None:
-            os.replace(old, target)
-        shutil.rmtree(stage, ignore_errors=True)
-        raise
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)

@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 from collections.abc import Callable, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 
 from . import __version__
+from .errors import UsageError
 from .exporters.tables import write_tables
-from .output import safe_name, staged_directory
+from .output import safe_name
+from .reportdir import check_target, open_folder
 from .run import ScenarioResult
-from .scenario import sha256_of
+from .scenario import Scenario, sha256_of
 
 Exporter = Callable[[ScenarioResult, Path, dict], list[Path]]
 
@@ -66,19 +70,82 @@ def report_context(result: ScenarioResult) -> dict:
     return {"version": __version__, "inputs": inputs, "build_time": build_time()}
 
 
-def write_report(result: ScenarioResult, out_root: Path, formats: Sequence[str] = FORMATS) -> Path:
+def normalise_formats(formats: str | Sequence[str] | None) -> tuple[str, ...]:
+    """Formats as a tuple in :data:`FORMATS` order; a single string is one format."""
+    if formats is None:
+        return FORMATS
+    if isinstance(formats, str):
+        formats = [formats]
+    formats = list(formats)
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown or not formats:
+        raise UsageError(
+            f"unknown format(s) {', '.join(map(repr, unknown))}; known: {', '.join(FORMATS)}"
+            if unknown
+            else "no format given; known: " + ", ".join(FORMATS)
+        )
+    return tuple(f for f in FORMATS if f in formats)
+
+
+def target_folder(out_root: str | Path, scenario_id: str) -> Path:
+    """The folder a scenario's reports go to: ``out_root/<safe scenario id>``."""
+    return Path(out_root) / safe_name(scenario_id)
+
+
+def preflight(scenario: Scenario, out_root: str | Path, formats=FORMATS) -> None:
+    """Checks that need no computation, made before a run's work: the target folder
+    may be written, and each format can hold the scenario (a cycle longer than a
+    workbook sheet cannot go to xlsx). Raises a :class:`RoadloadError`."""
+    formats = normalise_formats(formats)
+    check_target(target_folder(out_root, scenario.id), scenario.input_files)
+    if "xlsx" in formats:
+        from .exporters import workbook  # heavy import, only when asked for
+
+        check_limits = getattr(workbook, "check_limits", None)  # TODO(merge): exporters branch
+        if check_limits is not None:
+            check_limits(scenario)
+
+
+def _run_id(context: dict, formats: Sequence[str]) -> str:
+    """A run's id: a hash of what it was built from, so equal builds get equal manifests."""
+    key = json.dumps(
+        [context["version"], context["build_time"].isoformat(), list(formats), context["inputs"]],
+        sort_keys=True,
+    )
+    return hashlib.sha256(key.encode()).hexdigest()[:16]
+
+
+def _files_below(folder: Path) -> set[str]:
+    return {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
+
+
+def write_report(
+    result: ScenarioResult, out_root: str | Path, formats: str | Sequence[str] = FORMATS
+) -> Path:
     """Write the chosen formats for a scenario; returns the scenario's folder.
 
-    Everything is built in a hidden staging folder that replaces
-    ``out_root/<scenario-id>`` only when all exporters have succeeded.
+    The folder's rules (:mod:`roadload.reportdir`): roadload replaces only files it
+    wrote; the formats not asked for keep their files; everything is built in a
+    hidden staging folder and moved into place only when every exporter has
+    succeeded, so a failure or a kill leaves the folder as it was or complete.
     """
-    exporters = _exporters()
-    unknown = [f for f in formats if f not in exporters]
-    if unknown:
-        raise ValueError(f"unknown format(s) {unknown}; known: {', '.join(exporters)}")
-    target = Path(out_root) / safe_name(result.scenario.id)
+    formats = normalise_formats(formats)
+    target = target_folder(out_root, result.scenario.id)
     context = report_context(result)
-    with staged_directory(target) as stage:
-        for fmt in formats:
-            exporters[fmt](result, stage, context)
+    inputs = result.scenario.input_files
+    with open_folder(target, result.scenario.id, inputs) as folder:
+        context["stale"] = folder.stale(formats, context["inputs"], context["version"])
+        with folder.stage() as stage:
+            produced: dict[str, list[str]] = {}
+            for fmt in formats:
+                before = _files_below(stage)
+                _exporters()[fmt](result, stage, context)
+                produced[fmt] = sorted(_files_below(stage) - before)
+            run = {
+                "built": context["build_time"].isoformat(),
+                "tool_version": context["version"],
+                "formats": list(formats),
+                "inputs": [{"file": i["file"], "sha256": i["sha256"]} for i in context["inputs"]],
+            }
+            folder.commit(stage, produced, _run_id(context, formats), run)
     return target
