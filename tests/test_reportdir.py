@@ -400,3 +400,25 @@ def test_a_kill_at_any_step_leaves_complete_files_of_one_run(tmp_path, monkeypat
             assert json.loads(after[MANIFEST])["pending"] is None
             assert after == new, (mode, k)
     assert killed == 2 * steps  # every point was reached
+
+
+def test_an_input_gone_before_the_report_is_a_named_error(tmp_path):
+    path = write_small(tmp_path)
+    result = roadload.run_scenario(roadload.load_scenario(path))
+    path.unlink()
+    with pytest.raises(roadload.RoadloadError) as err:
+        roadload.write_report(result, tmp_path / "out", "csv")
+    assert str(err.value) == (
+        f"{path}: cannot be read any more (No such file or directory); was it moved during the run?"
+    )
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_bad_source_date_epoch_is_a_usage_error(tmp_path, monkeypatch):
+    result = roadload.run_scenario(roadload.load_scenario(write_small(tmp_path)))
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "yesterday")
+    with pytest.raises(UsageError) as err:
+        roadload.write_report(result, tmp_path / "out", "csv")
+    assert str(err.value) == (
+        "SOURCE_DATE_EPOCH must be an integer (seconds since 1970), got 'yesterday'"
+    )

@@ -10,7 +10,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from . import __version__
-from .errors import UsageError
+from .errors import InputFileError, UsageError
 from .exporters.tables import write_tables
 from .output import safe_name
 from .reportdir import check_target, open_folder
@@ -47,7 +47,9 @@ def build_time() -> datetime:
         try:
             return datetime.fromtimestamp(int(epoch), tz=UTC)
         except ValueError:
-            raise ValueError(f"SOURCE_DATE_EPOCH must be an integer, got {epoch!r}") from None
+            raise UsageError(
+                f"SOURCE_DATE_EPOCH must be an integer (seconds since 1970), got {epoch!r}"
+            ) from None
     return datetime.now(tz=UTC).replace(microsecond=0)
 
 
@@ -66,7 +68,13 @@ def report_context(result: ScenarioResult) -> dict:
             shown = str(Path(f).resolve().relative_to(base.resolve()))
         except ValueError:
             shown = str(f)
-        inputs.append({"file": shown, "path": str(f), "sha256": sha256_of(f)})
+        try:
+            digest = sha256_of(f)
+        except OSError as exc:
+            raise InputFileError(
+                f, None, f"cannot be read any more ({exc.strerror}); was it moved during the run?"
+            ) from None
+        inputs.append({"file": shown, "path": str(f), "sha256": digest})
     return {"version": __version__, "inputs": inputs, "build_time": build_time()}
 
 
