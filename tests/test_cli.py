@@ -53,8 +53,13 @@ def test_writes_the_tables_of_a_shipped_scenario(tmp_path):
     assert len(doc["inputs"][0]["sha256"]) == 64
     # missing reference values are null in JSON, empty in CSV
     assert doc["summary"][1]["reference_fuel_l_100km"] is None
-    # no progress lines when not on a terminal
-    assert result.stderr == ""
+    # off a terminal: no progress bar, one line per scenario written
+    assert re.fullmatch(
+        rf"paper-table1: 1 vehicle\(s\) x 5 cycle\(s\) = 5 run\(s\) -> "
+        rf"{re.escape(str(folder))} \(9 files, \d+\.\d s\)\n",
+        result.stderr,
+    )
+    assert run(SCENARIOS / "paper_table1.yaml", "-o", tmp_path, "-f", "csv", "-q").stderr == ""
 
 
 def test_a_folder_argument_takes_its_yaml_files(tmp_path):
@@ -67,7 +72,7 @@ def test_a_folder_argument_takes_its_yaml_files(tmp_path):
 def test_a_bad_scenario_is_reported_and_the_others_still_run(tmp_path, write):
     bad = write("bad.yaml", scenario_yaml().replace("mass_kg: 1200", "mass_kg: -1"))
     good = write("good.yaml", scenario_yaml())
-    result = run(bad, good, "--out", tmp_path / "out", "--format", "csv")
+    result = run(bad, good, "--out", tmp_path / "out", "--format", "csv", "-q")
     assert result.exit_code == 1
     assert result.stderr == (
         f"error: {bad}: vehicles[0].mass_kg: input should be greater than 0 (got -1)\n"
@@ -150,7 +155,7 @@ def test_reports_get_the_usual_file_modes(tmp_path):
 def test_two_scenarios_with_one_id_in_one_run(tmp_path, write):
     first = write("a.yaml", scenario_yaml())
     second = write("b.yaml", scenario_yaml().replace("mass_kg: 1200", "mass_kg: 1500"))
-    result = run(first, second, "--out", tmp_path / "out", "--format", "csv")
+    result = run(first, second, "--out", tmp_path / "out", "--format", "csv", "-q")
     assert result.exit_code == 1
     assert result.stderr == (
         f"error: {second}: scenario: id 'test' writes the same folder as {first} in this run; "
@@ -160,18 +165,15 @@ def test_two_scenarios_with_one_id_in_one_run(tmp_path, write):
     assert summary["fuel_l_100km"].iloc[0] == pytest.approx(6.2032, abs=5e-5)  # the first
 
 
-def test_progress_lines_on_a_terminal_unless_quiet(tmp_path, monkeypatch):
+def test_a_progress_bar_on_a_terminal_unless_quiet(tmp_path, monkeypatch):
     import roadload.cli
 
     monkeypatch.setattr(roadload.cli, "stderr_is_terminal", lambda: True)
     args = [SCENARIOS / "paper_table1.yaml", "--out", tmp_path, "--format", "csv"]
     loud = run(*args)
     assert loud.exit_code == 0
-    assert re.fullmatch(
-        rf"paper-table1: 1 vehicle\(s\) x 5 cycle\(s\) = 5 run\(s\) -> "
-        rf"{re.escape(str(tmp_path / 'paper-table1'))} \(\d+\.\d s\)\n",
-        loud.stderr,
-    )
+    assert "1/1" in loud.stderr and "scenario" in loud.stderr  # tqdm's bar: done / total
+    assert "paper-table1: 1 vehicle(s) x 5 cycle(s) = 5 run(s)" in loud.stderr
     assert run(*args, "--quiet").stderr == ""
 
 
@@ -192,12 +194,12 @@ def test_exit_status_3_when_every_scenario_is_written_but_a_study_failed(tmp_pat
 
 
 def test_ctrl_c_exits_130_without_a_traceback_or_a_partial_file(tmp_path, write, monkeypatch):
-    import roadload.cli
+    import roadload.batch
 
-    def interrupted(result, out, formats):
+    def interrupted(result, out, formats, on_format=None):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(roadload.cli, "write_report", interrupted)
+    monkeypatch.setattr(roadload.batch, "write_report", interrupted)
     result = run(write("s.yaml", scenario_yaml()), "--out", tmp_path / "out", "-f", "csv")
     assert result.exit_code == 130
     assert result.stderr == "interrupted: 0 of 1 scenario(s) done; no partial file was left\n"
@@ -266,7 +268,7 @@ def test_warnings_are_printed_and_strict_makes_them_errors(tmp_path, write):
         f"{path}: cycles[0] (crawl): top speed 10.0 km/h over 13 min: is the speed in m/s "
         "under a km/h header?"
     )
-    result = run(path, "--out", tmp_path / "out", "-f", "csv")
+    result = run(path, "--out", tmp_path / "out", "-f", "csv", "-q")
     assert result.exit_code == 0
     assert result.stderr == f"warning: {warning}\n"
     assert (tmp_path / "out" / "test" / "summary.csv").is_file()
@@ -284,12 +286,12 @@ def test_warnings_are_printed_and_strict_makes_them_errors(tmp_path, write):
 def test_an_internal_error_asks_for_a_report_and_debug_shows_the_traceback(
     tmp_path, write, monkeypatch
 ):
-    import roadload.cli
+    import roadload.batch
 
     def bug(scenario):
         raise ZeroDivisionError("boom")
 
-    monkeypatch.setattr(roadload.cli, "run_scenario", bug)
+    monkeypatch.setattr(roadload.batch, "run_scenario", bug)
     path = write("s.yaml", scenario_yaml())
     result = run(path, "--out", tmp_path / "out", "-f", "csv")
     assert result.exit_code == 1

@@ -3,19 +3,14 @@
 from __future__ import annotations
 
 import sys
-import time
-import traceback
 from pathlib import Path
 
 import click
 
 from . import __version__
 from . import cycles as cyc
-from .errors import RoadloadError
-from .plausibility import scenario_warnings
-from .report import FORMATS, preflight, write_report
-from .run import run_scenario
-from .scenario import load_scenario, output_key
+from .batch import BatchOptions, Outcome, run_batch, usable_cores
+from .report import FORMATS
 
 EXIT_OK = 0
 """Every scenario written (or, with --check, valid)."""
@@ -115,6 +110,14 @@ def _list_cycles(ctx: click.Context, _param, value):
     help="Write only this format (repeat for several). Default: all of " + ", ".join(FORMATS) + ".",
 )
 @click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Scenarios written at once, each in its own process. Default: the usable cores "
+    f"({usable_cores()} here); 1 runs them one after another in this process.",
+)
+@click.option(
     "--check",
     is_flag=True,
     help="Validate every scenario and print its cycles' facts and warnings; write nothing.",
@@ -122,7 +125,13 @@ def _list_cycles(ctx: click.Context, _param, value):
 @click.option(
     "--strict", is_flag=True, help="Treat warnings as errors: a scenario with one is not written."
 )
-@click.option("-q", "--quiet", is_flag=True, help="No progress lines (errors are still printed).")
+@click.option(
+    "-q",
+    "--quiet",
+    is_flag=True,
+    help="No progress bar and no line per written scenario (errors and warnings are still "
+    "printed).",
+)
 @click.option("--debug", is_flag=True, help="Print the traceback of an internal error.")
 @click.option(
     "--list-cycles",
@@ -137,6 +146,7 @@ def main(
     scenarios: tuple[str, ...],
     out: Path,
     formats: tuple[str, ...],
+    jobs: int | None,
     check: bool,
     strict: bool,
     quiet: bool,
@@ -151,124 +161,81 @@ def main(
     files = expand_paths(scenarios)
     if not files:
         raise click.UsageError("no scenario files found in " + ", ".join(scenarios))
-    batch = _Batch(
-        out, formats or FORMATS, check, strict, not quiet and stderr_is_terminal(), debug
-    )
+    options = BatchOptions(out, formats or FORMATS, check, strict, debug)
+    progress = _Progress(len(files), bar=not quiet and stderr_is_terminal(), lines=not quiet)
+    tally = {"failed": 0, "studies": 0, "done": 0}
     try:
-        for path in files:
-            batch.scenario(path)
+        for outcome in run_batch(
+            files,
+            options,
+            jobs=jobs or usable_cores(),
+            on_stage=progress.stage if progress.bar else None,
+            on_done=progress.finished,
+        ):
+            progress.show(outcome)
+            tally["done"] += 1
+            tally["failed"] += not outcome.ok
+            tally["studies"] += outcome.ok and outcome.failed_studies > 0
     except KeyboardInterrupt:
+        progress.close()
         click.echo(
-            f"interrupted: {batch.done} of {len(files)} scenario(s) done; no partial file was left",
+            f"interrupted: {tally['done']} of {len(files)} scenario(s) done; "
+            "no partial file was left",
             err=True,
         )
         sys.exit(EXIT_INTERRUPTED)
-    sys.exit(batch.finish(len(files)))
+    progress.close()
+    sys.exit(_finish(tally, len(files), check))
 
 
-def _echo_error(message: str) -> None:
-    click.echo(f"error: {message}", err=True)
+class _Progress:
+    """The terminal's view of a batch: a live bar on a terminal, else a line per scenario."""
 
+    def __init__(self, total: int, bar: bool, lines: bool):
+        self.lines = lines
+        self.bar = None
+        self.names: dict[int, str] = {}
+        if bar:
+            from tqdm import tqdm  # only on a terminal
 
-def format_facts(name: str, facts) -> str:
-    """One line of a cycle's facts, as ``--check`` prints them."""
-    return (
-        f"  {name:22s} {facts.samples:8d} samples {facts.duration_s:8.0f} s "
-        f"{facts.distance_km:9.3f} km  top {facts.top_speed_kmh:6.1f} km/h  "
-        f"accel +{facts.max_accel_m_s2:.2f}/-{facts.max_decel_m_s2:.2f} m/s2  "
-        f"grade {facts.grade_min * 100:.1f} to {facts.grade_max * 100:.1f} %"
-    )
+            self.bar = tqdm(total=total, unit="scenario", file=sys.stderr, dynamic_ncols=True)
 
-
-class _Batch:
-    """One ``report`` invocation: the scenarios in turn, and the tally for the exit status."""
-
-    def __init__(self, out: Path, formats, check: bool, strict: bool, progress: bool, debug: bool):
-        self.out, self.formats = out, formats
-        self.check, self.strict, self.progress, self.debug = check, strict, progress, debug
-        self.failed = 0
-        self.with_failed_studies = 0
-        self.done = 0
-        self.written: dict[str, Path] = {}  # output folder key -> the scenario file that wrote it
-
-    def scenario(self, path: Path) -> None:
-        start = time.perf_counter()
-        try:
-            ok = self._scenario(path, start)
-        except RoadloadError as exc:
-            _echo_error(str(exc))
-            ok = False
-        except Exception as exc:  # a bug: say so, keep going with the others
-            _echo_error(
-                f"{path}: internal error {type(exc).__name__}: {exc} (a bug in roadload: please "
-                "report it with the scenario"
-                + ("" if self.debug else "; --debug prints the traceback")
-                + ")"
-            )
-            if self.debug:
-                click.echo(traceback.format_exc().rstrip(), err=True)
-            ok = False
-        self.done += 1
-        if not ok:
-            self.failed += 1
-
-    def _scenario(self, path: Path, start: float) -> bool:
-        scenario = load_scenario(path)
-        key = output_key(scenario.id)
-        if key in self.written:
-            _echo_error(
-                f"{path}: scenario: id {scenario.id!r} writes the same folder as "
-                f"{self.written[key]} in this run; not written"
-            )
-            return False
-        self.written[key] = path
-        facts = {c.name: c.facts() for c in scenario.cycles}
-        warnings = scenario_warnings(scenario, facts)
-        for w in warnings:
-            click.echo(f"{'error' if self.strict else 'warning'}: {w}", err=True)
-        if self.strict and warnings:
-            _echo_error(f"{path}: {len(warnings)} warning(s) and --strict; not written")
-            return False
-        failures = list(scenario.study_errors)
-        if self.check:
-            preflight(scenario, self.out, self.formats)
-            click.echo(
-                f"{scenario.id} ({path}): {len(scenario.vehicles)} vehicle(s) x "
-                f"{len(scenario.cycles)} cycle(s), {len(scenario.studies)} valid "
-                f"stud{'y' if len(scenario.studies) == 1 else 'ies'}, "
-                f"{len(warnings)} warning(s)"
-            )
-            for name, f in facts.items():
-                click.echo(format_facts(name, f))
+    def echo(self, text: str, err: bool) -> None:
+        if self.bar is not None:
+            self.bar.write(text, file=sys.stderr if err else sys.stdout)
         else:
-            preflight(scenario, self.out, self.formats)
-            result = run_scenario(scenario)
-            folder = write_report(result, self.out, self.formats)
-            failures = result.failed_studies
-            if self.progress:
-                click.echo(
-                    f"{scenario.id}: {len(scenario.vehicles)} vehicle(s) x "
-                    f"{len(scenario.cycles)} cycle(s) = {len(result.tables)} run(s) -> {folder} "
-                    f"({time.perf_counter() - start:.1f} s)",
-                    err=True,
-                )
-        for failure in failures:
-            _echo_error(str(failure))
-        if failures:
-            self.with_failed_studies += 1
-        return True
+            click.echo(text, err=err)
 
-    def finish(self, total: int) -> int:
-        """Print the tally; the exit status."""
-        if self.failed:
-            what = "invalid" if self.check else "failed"
-            click.echo(f"{self.failed} of {total} scenario(s) {what}", err=True)
-            return EXIT_FAILED
-        if self.with_failed_studies:
-            click.echo(
-                f"{self.with_failed_studies} of {total} scenario(s) "
-                f"{'have invalid' if self.check else 'written with failed'} studies",
-                err=True,
-            )
-            return EXIT_STUDY_FAILED
-        return EXIT_OK
+    def stage(self, index: int, stage: str) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"#{index + 1}: {stage}")
+
+    def finished(self, outcome: Outcome) -> None:
+        if self.bar is not None:
+            self.bar.update(1)
+
+    def show(self, outcome: Outcome) -> None:
+        for stream, text in outcome.lines:
+            self.echo(text, err=stream == "err")
+        if outcome.done and self.lines:
+            self.echo(f"{outcome.done} ({outcome.files} files, {outcome.seconds:.1f} s)", err=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _finish(tally: dict, total: int, check: bool) -> int:
+    """Print the tally; the exit status."""
+    if tally["failed"]:
+        what = "invalid" if check else "failed"
+        click.echo(f"{tally['failed']} of {total} scenario(s) {what}", err=True)
+        return EXIT_FAILED
+    if tally["studies"]:
+        click.echo(
+            f"{tally['studies']} of {total} scenario(s) "
+            f"{'have invalid' if check else 'written with failed'} studies",
+            err=True,
+        )
+        return EXIT_STUDY_FAILED
+    return EXIT_OK

@@ -128,7 +128,10 @@ def _files_below(folder: Path) -> set[str]:
 
 
 def write_report(
-    result: ScenarioResult, out_root: str | Path, formats: str | Sequence[str] = FORMATS
+    result: ScenarioResult,
+    out_root: str | Path,
+    formats: str | Sequence[str] = FORMATS,
+    on_format: Callable[[str], None] | None = None,
 ) -> Path:
     """Write the chosen formats for a scenario; returns the scenario's folder.
 
@@ -136,6 +139,7 @@ def write_report(
     wrote; the formats not asked for keep their files; everything is built in a
     hidden staging folder and moved into place only when every exporter has
     succeeded, so a failure or a kill leaves the folder as it was or complete.
+    ``on_format`` is told of each format as its writing starts (for progress).
     """
     formats = normalise_formats(formats)
     target = target_folder(out_root, result.scenario.id)
@@ -146,6 +150,8 @@ def write_report(
         with folder.stage() as stage:
             produced: dict[str, list[str]] = {}
             for fmt in formats:
+                if on_format is not None:
+                    on_format(fmt)
                 before = _files_below(stage)
                 _exporters()[fmt](result, stage, context)
                 produced[fmt] = sorted(_files_below(stage) - before)
