@@ -10,6 +10,7 @@ import pandas as pd
 
 from ..output import atomic_write_text, safe_name
 from ..run import ScenarioResult
+from .notes import cycle_record
 
 
 def csv_text(df: pd.DataFrame) -> str:
@@ -50,9 +51,15 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
         "inputs": [{"file": i["file"], "sha256": i["sha256"]} for i in context["inputs"]],
         "summary": _records(result.summary),
         "phases": _records(result.phases),
+        # what each cycle's trace holds, so that a unit slip shows (a 3 km WLTC)
+        "cycles": {name: _jsonable(cycle_record(result, name)) for name in result.cycle_facts},
+        "warnings": [_jsonable(w.as_dict()) for w in result.warnings],
+        "failed_studies": [_jsonable(f.as_dict()) for f in result.failed_studies],
+        # files of other formats in the report folder older than this run's inputs
+        "stale": _jsonable(list(context.get("stale", []))),
     }
     path = folder / "summary.json"
-    atomic_write_text(path, json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
+    atomic_write_text(path, json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False) + "\n")
     written.append(path)
     for study in result.studies:
         # names built by appending: an id like "mass.v1" must not lose its ".v1"
@@ -76,6 +83,8 @@ def _jsonable(value):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
         return [_jsonable(v) for v in value]
+    if isinstance(value, Path):
+        return str(value)
     if hasattr(value, "item"):
         value = value.item()
     return _clean(value)
