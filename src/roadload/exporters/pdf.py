@@ -43,7 +43,7 @@ from markupsafe import Markup, escape
 from .. import engine, resources
 from ..columns import BY_NAME as COLUMN_BY_NAME
 from ..columns import REFERENCE_FIELDS, SUMMARY_FIELDS, model_key
-from ..cycles import Cycle, Phase
+from ..cycles import Cycle, CycleFacts, Phase
 from ..output import atomic_write_bytes, safe_name
 from ..parameters import (
     BY_NAME as PARAMETER_BY_NAME,
@@ -56,9 +56,11 @@ from ..parameters import (
     constant_parameters,
     vehicle_parameters,
 )
+from ..problems import StudyFailure
 from ..run import ScenarioResult, StudyResult
 from ..units import split_unit
 from . import figures as figs
+from . import notes
 from .tables import csv_text
 
 PDF_VARIANT = "pdf/a-3b"
@@ -562,19 +564,47 @@ def _vehicle_section(result: ScenarioResult, vehicle, num: _Numbers, eq_uris: di
     }
 
 
-def _cycle_info(cycle: Cycle) -> dict:
+def _grade_range(facts: CycleFacts) -> str:
+    """The grade range in percent, ``\u22122.00 to 4.00 %``, or ``flat (0 %)``."""
+    if facts.grade_min == 0 and facts.grade_max == 0:
+        return "flat (0 %)"
+    minus = "\u2212"
+    low, high = (fmt(g * 100, "%").replace("-", minus) for g in (facts.grade_min, facts.grade_max))
+    return f"{low} to {high} %"
+
+
+def _cycle_info(cycle: Cycle, facts: CycleFacts | None = None) -> dict:
+    """A cycle as the report describes it, with the facts of its trace (all text)."""
+    facts = facts if facts is not None else cycle.facts()
     return {
         "name": cycle.name,
         "title": cycle.title or cycle.name,
         "regulation": cycle.regulation,
         "source": cycle.source,
-        "duration_s": fmt(cycle.duration_s, "s"),
-        "max_speed": fmt(float(cycle.speed_kmh.max()), "") + " " + unit_html("km/h"),
-        "samples": cycle.samples,
+        "duration_s": fmt(facts.duration_s, "s"),
+        "max_speed": fmt(facts.top_speed_kmh, "") + " " + unit_html("km/h"),
+        "samples": facts.samples,
+        "distance_km": fmt(facts.distance_km, "km"),
+        "accel": f"{facts.max_accel_m_s2:.2f} {unit_html('m/s2')}",
+        "decel": f"{facts.max_decel_m_s2:.2f} {unit_html('m/s2')}",
+        "grade": _grade_range(facts),
         "phases": ", ".join(f"{p.name} ({p.start_s:g}\u2013{p.end_s:g} s)" for p in cycle.phases),
         "published_distance_km": (
             fmt(cycle.published_distance_km, "km") if cycle.published_distance_km else ""
         ),
+    }
+
+
+def _problems(result: ScenarioResult, context: dict) -> dict:
+    """The summary page's notes: warnings on the inputs, failed studies, stale files."""
+    path = result.scenario.path
+    return {
+        "warnings": [
+            {"place": notes.warning_place(w, path), "message": w.message, "code": w.code}
+            for w in result.warnings
+        ],
+        "failed_studies": [notes.failure_text(f) for f in result.failed_studies],
+        "stale": [notes.stale_text(e) for e in context.get("stale", [])],
     }
 
 
@@ -928,7 +958,31 @@ def _study_section(study: StudyResult, index: int, num: _Numbers) -> dict:
         parts = build(study, num)
     else:
         parts = _generic_study(study, num)
-    return {"id": study.id, "title": study.title, "kind": study.kind, **parts}
+    return {
+        "id": study.id,
+        "title": study.title,
+        "kind": study.kind,
+        "failed": False,
+        "internal": False,
+        "reason": "",
+        **parts,
+    }
+
+
+def _failed_study_section(failure: StudyFailure) -> dict:
+    """A study that could not run: its place in the Studies section, with the reason."""
+    name = failure.title or failure.id or failure.label
+    return {
+        "id": failure.id or failure.label,
+        "title": f"{name} (could not run)",
+        "kind": failure.kind or "",
+        "failed": True,
+        "internal": failure.internal,
+        "reason": notes.failure_text(failure),
+        "facts": [],
+        "figures": [],
+        "tables": [],
+    }
 
 
 def _has_expected_data(study: StudyResult) -> bool:
@@ -1148,7 +1202,10 @@ def document(result: ScenarioResult, context: dict) -> tuple[dict, list[FigureRe
         )
 
     # 6. studies
-    studies = [_study_section(s, i, num) for i, s in enumerate(result.studies)]
+    studies = [
+        _failed_study_section(s) if isinstance(s, StudyFailure) else _study_section(s, i, num)
+        for i, s in enumerate(notes.ordered_studies(result))
+    ]
 
     # 7. appendix: the other cycles
     appendix = []
@@ -1178,7 +1235,9 @@ def document(result: ScenarioResult, context: dict) -> tuple[dict, list[FigureRe
                     ),
                 }
             )
-        appendix.append({"cycle": _cycle_info(cycle), "vehicles": entries})
+        appendix.append(
+            {"cycle": _cycle_info(cycle, result.cycle_facts.get(cycle.name)), "vehicles": entries}
+        )
 
     # table of contents
     sections = [
@@ -1249,12 +1308,13 @@ def document(result: ScenarioResult, context: dict) -> tuple[dict, list[FigureRe
         "constants_table": constants_table,
         "method": {"equations": equations, "conventions": _conventions()},
         "main": {
-            "cycle": _cycle_info(main),
+            "cycle": _cycle_info(main, result.cycle_facts.get(main.name)),
             "figures": main_cycle_figs,
             "vehicles": main_vehicles,
         },
         "studies": studies,
         "appendix": appendix,
+        "problems": _problems(result, context),
     }
     return ctx, [*num.figures, *eq_refs.values()]
 
