@@ -29,14 +29,16 @@ EFFICIENCY_FIELDS = ("engine_efficiency", "driveline_efficiency", "recovery_effi
 def cycle_warnings(cycle: Cycle, facts: CycleFacts, file, where: str) -> list[InputWarning]:
     """Warnings about one cycle's trace."""
     out = []
-    if facts.max_accel_m_s2 > MAX_ACCEL_M_S2 or facts.max_decel_m_s2 > MAX_ACCEL_M_S2:
+    # + 0.0: a cycle that never brakes has a deceleration of -0.0 (max(-0.0, 0.0))
+    accel, decel = facts.max_accel_m_s2 + 0.0, facts.max_decel_m_s2 + 0.0
+    if accel > MAX_ACCEL_M_S2 or decel > MAX_ACCEL_M_S2:
         out.append(
             InputWarning(
                 "acceleration",
                 file,
                 where,
-                f"acceleration up to {facts.max_accel_m_s2:.2f} m/s2 and deceleration up to "
-                f"{facts.max_decel_m_s2:.2f} m/s2, beyond +-{MAX_ACCEL_M_S2:g} m/s2: "
+                f"acceleration up to {accel:.2f} m/s2 and deceleration up to "
+                f"{decel:.2f} m/s2, beyond +-{MAX_ACCEL_M_S2:g} m/s2: "
                 "check the time and speed units",
             )
         )
