@@ -18,7 +18,18 @@ flat on large scenarios). Sheets, in order:
   column of :data:`roadload.columns.COLUMNS` a formula rendered from its
   template (and from :data:`roadload.columns.MODEL_FORMULAS` for the model the
   vehicle chose), with three native charts beside the table;
-* ``Studies`` (only when the scenario has studies): their tables, as values.
+* ``Studies`` (only when the scenario has studies): their tables, as values,
+  and the studies that could not run with the reason, in the file's order.
+
+The About sheet also lists the run's warnings, the files of other formats
+that are older than this run's inputs, and the facts of every cycle's trace
+(duration, distance, top speed, extremes), so that a unit slip is seen.
+
+A sheet holds :data:`SHEET_MAX_ROWS` rows: :func:`check_limits` refuses, before
+any engine work, a cycle too long for its sheet. The file is written with
+ZIP64 allowed, which changes no byte of a workbook that does not need it
+(Python's zipfile adds ZIP64 records only to members near 2 GiB and archives
+beyond 4 GiB), so builds stay byte-identical.
 
 Every formula cell stores the engine's value as its cached result, so readers
 that do not recalculate (pandas, previewers, LibreOffice by default) show the
@@ -61,7 +72,9 @@ from ..parameters import (
     constant_parameters,
     vehicle_parameters,
 )
+from ..problems import StudyFailure
 from ..run import ScenarioResult, StudyResult
+from . import notes
 
 # -- layout -----------------------------------------------------------------
 
@@ -82,6 +95,11 @@ PHASE_COL = len(COLUMNS)
 CHART_COL = PHASE_COL + 2
 CHART_ROWS = 16
 """Rows each chart spans (at the default row height)."""
+
+SHEET_MAX_ROWS = 1_048_576
+"""Rows of a worksheet (Excel's limit, header rows included)."""
+MAX_CYCLE_SAMPLES = SHEET_MAX_ROWS - DATA_FIRST_ROW
+"""Most samples a cycle may have to fit its vehicle x cycle sheet below the header rows."""
 
 PARAM_FIRST_VEHICLE_COL = 5
 """0-based column of the first vehicle on the Parameters sheet (F)."""
@@ -148,6 +166,28 @@ METHOD_LINES = (
     "Mild hybrid: braking could recover max(-W, 0) (Eq. 19), which saves "
     "Q_s = W_s 1000 / (rho_fuel GCV eta_ICE eta_DL) eta_ME eta_DL (Eq. 20).",
 )
+
+
+# -- limits: what a workbook cannot hold, known before the engine runs -----------
+
+
+def check_limits(scenario) -> None:
+    """Raise :class:`ExportError` if a cycle of ``scenario`` is too long for a sheet.
+
+    Cheap (it reads ``cycle.samples`` only), so the caller can refuse the
+    workbook before any engine work. Each sample is a row of a vehicle x cycle
+    sheet, below its :data:`DATA_FIRST_ROW` header rows.
+    """
+    for cycle in scenario.cycles:
+        samples = int(cycle.samples)
+        if samples > MAX_CYCLE_SAMPLES:
+            where = str(scenario.path) if getattr(scenario, "path", None) else "<scenario>"
+            raise ExportError(
+                f"{where}: cycle {cycle.name!r} has {samples:,} samples, but a workbook sheet "
+                f"holds {SHEET_MAX_ROWS:,} rows, {MAX_CYCLE_SAMPLES:,} samples below its "
+                f"{DATA_FIRST_ROW} header rows: the workbook cannot be written; write the "
+                "other formats only (-f csv -f pdf)"
+            )
 
 
 # -- plan: every name and formula, decided before a file is opened ---------------
@@ -547,8 +587,18 @@ class _Formats:
         self.input = wb.add_format({"bg_color": "#FFF2CC", "border": 1, "num_format": "General"})
         self.input_text = wb.add_format({"bg_color": "#FFF2CC", "border": 1})
         self.link = wb.add_format({"font_color": "blue", "underline": 1})
+        self._facts: dict[str, object] = {}
+        self.warn = wb.add_format({"bold": True, "font_color": "#9C0006", "bg_color": "#FFC7CE"})
         self._wb = wb
         self._num: dict[str, object] = {}
+
+    def fact(self, num_format: str):
+        """A left-aligned number (the About sheet's cycle facts)."""
+        if num_format not in self._facts:
+            self._facts[num_format] = self._wb.add_format(
+                {"num_format": num_format, "align": "left"}
+            )
+        return self._facts[num_format]
 
     def number(self, num_format: str):
         if num_format not in self._num:
@@ -597,10 +647,82 @@ def _paragraphs(ws, row: int, f: _Formats, heading: str, lines) -> int:
     return row + 1
 
 
+def _write_problems(ws, f: _Formats, row: int, result: ScenarioResult, context: dict) -> int:
+    """Warnings (with their place), stale files and failed studies; returns the next row."""
+    path = result.scenario.path
+    ws.write_string(row, 0, "Warnings", f.head)
+    _write_strings(ws, row, 1, ["warning", "where (file: field or cycle)"], f.head)
+    row += 1
+    if not result.warnings:
+        ws.write_string(row, 1, "none: every input is within the plausibility checks")
+        row += 1
+    for w in result.warnings:
+        place = notes.warning_place(w, path)
+        _fit_row(ws, row, [(w.message, ABOUT_WIDTHS[1]), (place, ABOUT_WIDTHS[2])])
+        ws.write_string(row, 0, w.code, f.warn)
+        ws.write_string(row, 1, w.message, f.wrap)
+        ws.write_string(row, 2, place, f.wrap)
+        row += 1
+    lines = [notes.stale_text(e) for e in context.get("stale", [])]
+    n = len(result.failed_studies)
+    if n:
+        lines.append(
+            f"{n} stud{'ies' if n != 1 else 'y'} could not run; the Studies sheet gives the "
+            f"reason{'s' if n != 1 else ''} in the file's order. The other results stand."
+        )
+    for line in lines:
+        _fit_row(ws, row, [(line, ABOUT_WIDTHS[1])])
+        ws.write_string(row, 0, "note", f.warn)
+        ws.write_string(row, 1, line, f.wrap)
+        row += 1
+    return row + 1
+
+
+FACT_FORMATS = {"": "0", "s": "0.0", "km": "0.000", "km/h": "0.0", "m/s2": "0.00", "%": "0.00"}
+"""Number formats of the cycle facts by unit (the cells hold the full values)."""
+FACT_WIDTH = 13
+"""Width of a cycle-facts column right of the About text [characters]."""
+
+
+def _write_cycle_facts(ws, f: _Formats, row: int, result: ScenarioResult) -> int:
+    """One row per cycle: what its trace holds (values, with units); returns the next row.
+
+    The cycle's name is in column A, its facts from column B on, left-aligned so
+    that they read as a table beside the wide text columns of the sheet.
+    """
+    columns = notes.FACT_COLUMNS
+    ws.write_string(row, 0, "Cycle facts", f.head)
+    ws.write_string(
+        row,
+        1,
+        "What each cycle's trace holds, as values: distance by the trapezoidal rule, as the "
+        "engine integrates it; accelerations between samples; grades in percent.",
+        f.sub,
+    )
+    row += 1
+    heads = [f"{label} [{unit}]" if unit else label for _, label, unit in columns]
+    widths = [ABOUT_WIDTHS[1], ABOUT_WIDTHS[2]] + [FACT_WIDTH] * len(heads)
+    _fit_row(ws, row, list(zip(heads, widths, strict=False)))
+    ws.write_string(row, 0, "cycle", f.head)
+    _write_strings(ws, row, 1, heads, f.head)
+    row += 1
+    for cycle in result.scenario.cycles:
+        facts = result.cycle_facts.get(cycle.name) or cycle.facts()
+        ws.write_string(row, 0, cycle.name)
+        for k, (name, _, unit) in enumerate(columns):
+            value = float(notes.fact_value(facts, name))
+            if math.isfinite(value):
+                ws.write_number(row, 1 + k, value, f.fact(FACT_FORMATS.get(unit, "General")))
+        row += 1
+    return row + 1
+
+
 def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, plans) -> None:
     scenario = result.scenario
     for k, width in enumerate(ABOUT_WIDTHS):
         ws.set_column(k, k, width)
+    # the cycle-facts table runs on past the text columns
+    ws.set_column(len(ABOUT_WIDTHS), len(notes.FACT_COLUMNS), FACT_WIDTH)
     row = 0
     ws.write_string(row, 0, scenario.title, f.title)
     row += 2
@@ -633,6 +755,8 @@ def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, pla
         ws.write_string(row, 1, "(none: the scenario was given as text and uses built-in cycles)")
         row += 1
     row += 1
+    row = _write_problems(ws, f, row, result, context)
+    row = _write_cycle_facts(ws, f, row, result)
     row = _paragraphs(ws, row, f, "Method", METHOD_LINES)
     row = _paragraphs(ws, row, f, "Discretisation", engine.discretisation_rules())
     how_to_use = (
@@ -675,7 +799,7 @@ def _write_about(wb, ws, f: _Formats, result: ScenarioResult, context: dict, pla
     ws.set_landscape()
     ws.set_paper(9)
     ws.fit_to_pages(1, 0)
-    ws.print_area(0, 0, row, 2)
+    ws.print_area(0, 0, row, max(2, len(notes.FACT_COLUMNS)))
 
 
 def _write_parameters(wb, ws, f: _Formats, result: ScenarioResult, names) -> None:
@@ -1026,7 +1150,7 @@ def _write_value(ws, row: int, col: int, value) -> None:
             ws.write_string(row, col, str(value))
 
 
-def _write_studies(ws, f: _Formats, studies: Sequence[StudyResult]) -> None:
+def _write_studies(ws, f: _Formats, studies: Sequence[StudyResult | StudyFailure]) -> None:
     ws.write_string(0, 0, "Studies", f.title)
     ws.write_string(
         1,
@@ -1038,6 +1162,9 @@ def _write_studies(ws, f: _Formats, studies: Sequence[StudyResult]) -> None:
     row = 3
     width = 2
     for study in studies:
+        if isinstance(study, StudyFailure):
+            row = _write_failed_study(ws, f, row, study)
+            continue
         ws.write_string(row, 0, study.title or study.id, f.bold)
         row += 1
         _write_strings(ws, row, 0, ["id", study.id, "kind", study.kind, VALUE_NOTE], f.sub)
@@ -1071,6 +1198,20 @@ def _write_studies(ws, f: _Formats, studies: Sequence[StudyResult]) -> None:
     ws.print_area(0, 0, row, width)
 
 
+def _write_failed_study(ws, f: _Formats, row: int, failure: StudyFailure) -> int:
+    """A study that could not run, in its place: title, id and kind, the reason."""
+    name = failure.title or failure.id or failure.label
+    ws.write_string(row, 0, f"{name} (could not run)", f.bold)
+    row += 1
+    _write_strings(
+        ws, row, 0, ["id", failure.id or failure.label, "kind", failure.kind or ""], f.sub
+    )
+    row += 1
+    ws.write_string(row, 0, "could not run", f.warn)
+    ws.write_string(row, 1, notes.failure_text(failure))
+    return row + 2
+
+
 def write_workbook(result: ScenarioResult, folder: Path, context: dict) -> list[Path]:
     """Write ``folder/<scenario>.xlsx``; returns ``[path]``.
 
@@ -1079,6 +1220,7 @@ def write_workbook(result: ScenarioResult, folder: Path, context: dict) -> list[
     same inputs give the same bytes). Raises :class:`ExportError`, before any
     file is created, when a column cannot be written as a formula.
     """
+    check_limits(result.scenario)
     names, plans = plan_sheets(result)
     path = Path(folder) / f"{safe_name(result.scenario.id)}.xlsx"
     with staged_file(path) as tmp:
@@ -1089,6 +1231,8 @@ def write_workbook(result: ScenarioResult, folder: Path, context: dict) -> list[
                 "strings_to_formulas": False,
                 "strings_to_urls": False,
                 "strings_to_numbers": False,
+                # a long cycle's sheet can pass 2 GiB; no byte changes below that
+                "use_zip64": True,
             },
         )
         try:
@@ -1114,11 +1258,12 @@ def _write_all(wb, result: ScenarioResult, context: dict, names, plans) -> None:
     params = wb.add_worksheet("Parameters")
     summary = wb.add_worksheet("Summary")
     data_sheets = [wb.add_worksheet(p.sheet) for p in plans]
-    studies = wb.add_worksheet("Studies") if result.studies else None
+    has_studies = bool(result.studies or result.failed_studies)
+    studies = wb.add_worksheet("Studies") if has_studies else None
     _write_about(wb, about, f, result, context, plans)
     _write_parameters(wb, params, f, result, names)
     _write_summary(summary, f, result, plans)
     for ws, plan in zip(data_sheets, plans, strict=True):
         _write_data_sheet(wb, ws, f, plan, result.table(plan.vehicle_id, plan.cycle_name))
     if studies is not None:
-        _write_studies(studies, f, result.studies)
+        _write_studies(studies, f, notes.ordered_studies(result))
