@@ -96,7 +96,7 @@ def stale_text(entry: dict) -> str:
 def cycle_record(result: ScenarioResult, name: str) -> dict:
     """A cycle's facts with what is known of it (summary.json's ``cycles`` entries)."""
     cycle = next((c for c in result.scenario.cycles if c.name == name), None)
-    facts = result.cycle_facts[name].as_dict()
+    facts = {k: _no_negative_zero(v) for k, v in result.cycle_facts[name].as_dict().items()}
     if cycle is None:
         return facts
     return {
@@ -128,10 +128,15 @@ FACT_COLUMNS: tuple[tuple[str, str, str], ...] = (
 """The cycle facts as a table shows them: (attribute, label, unit); grades in percent."""
 
 
+def _no_negative_zero(value):
+    """-0.0 as 0.0 (a cycle that never brakes has a largest deceleration of -0.0)."""
+    return value + 0.0 if isinstance(value, float) else value
+
+
 def fact_value(facts, name: str) -> float | int:
     """A fact in the unit of :data:`FACT_COLUMNS` (grades as percent)."""
-    value = getattr(facts, name)
-    return value * 100.0 if name.startswith("grade_") else value
+    value = _no_negative_zero(getattr(facts, name))
+    return value * 100.0 + 0.0 if name.startswith("grade_") else value
 
 
 __all__ = [

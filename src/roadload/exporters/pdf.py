@@ -585,8 +585,9 @@ def _cycle_info(cycle: Cycle, facts: CycleFacts | None = None) -> dict:
         "max_speed": fmt(facts.top_speed_kmh, "") + " " + unit_html("km/h"),
         "samples": facts.samples,
         "distance_km": fmt(facts.distance_km, "km"),
-        "accel": f"{facts.max_accel_m_s2:.2f} {unit_html('m/s2')}",
-        "decel": f"{facts.max_decel_m_s2:.2f} {unit_html('m/s2')}",
+        # + 0.0: a cycle that never brakes has a largest deceleration of -0.0
+        "accel": f"{facts.max_accel_m_s2 + 0.0:.2f} {unit_html('m/s2')}",
+        "decel": f"{facts.max_decel_m_s2 + 0.0:.2f} {unit_html('m/s2')}",
         "grade": _grade_range(facts),
         "phases": ", ".join(f"{p.name} ({p.start_s:g}\u2013{p.end_s:g} s)" for p in cycle.phases),
         "published_distance_km": (

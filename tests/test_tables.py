@@ -1,0 +1,75 @@
+"""CSV and JSON tables: summary.json keeps what the run found beside its figures."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import roadload
+from _problem_scenario import STALE, problem_result
+from conftest import SCENARIOS
+from roadload.exporters.tables import write_tables
+from roadload.report import report_context
+
+ORIGINAL_KEYS = ["scenario", "title", "tool", "built", "inputs", "summary", "phases"]
+ADDED_KEYS = ["cycles", "warnings", "failed_studies", "stale"]
+
+
+def _no_nan(token):
+    raise AssertionError(f"summary.json holds {token}, which is not JSON")
+
+
+def _summary_json(result, folder, context) -> dict:
+    write_tables(result, folder, context)
+    text = (folder / "summary.json").read_text(encoding="utf-8")
+    return json.loads(text, parse_constant=_no_nan)
+
+
+def test_summary_json_keeps_facts_warnings_failures_and_stale_files(tmp_path):
+    result = problem_result(tmp_path / "problems.yaml")
+    context = {**report_context(result), "stale": STALE}
+    doc = _summary_json(result, tmp_path / "out", context)
+    assert list(doc) == ORIGINAL_KEYS + ADDED_KEYS
+    facts = result.cycle_facts["jump"]
+    assert doc["cycles"]["jump"] == {
+        "title": "jump",
+        "regulation": "",
+        "source": "",
+        "builtin": False,
+        "file": None,  # given inline, read from no file
+        "speed_unit": "kmh",
+        "grade_column": None,
+        "published_distance_km": None,
+        **facts.as_dict(),
+    }
+    assert doc["cycles"]["jump"]["samples"] == 11
+    assert doc["cycles"]["jump"]["max_accel_m_s2"] == pytest.approx(20 / 3.6)
+    assert [w["code"] for w in doc["warnings"]] == ["acceleration", "mass"]
+    assert doc["warnings"] == [w.as_dict() for w in result.warnings]
+    assert doc["warnings"][1]["file"] == str(tmp_path / "problems.yaml")
+    assert doc["failed_studies"] == [f.as_dict() for f in result.failed_studies]
+    assert [(f["index"], f["id"], f["internal"]) for f in doc["failed_studies"]] == [
+        (0, "mass-sweep", False),
+        (2, "bad-solve", False),
+        (3, "exploder", True),
+    ]
+    assert doc["stale"] == STALE
+    # the study that ran is still written
+    assert (tmp_path / "out" / "studies" / "ok-sweep.csv").is_file()
+
+
+def test_summary_json_of_a_clean_run_has_empty_lists(tmp_path):
+    result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "hill_variants.yaml"))
+    context = report_context(result)
+    assert "stale" not in context or context["stale"] == []
+    doc = _summary_json(result, tmp_path, context)
+    assert list(doc) == ORIGINAL_KEYS + ADDED_KEYS
+    assert doc["warnings"] == [] and doc["failed_studies"] == [] and doc["stale"] == []
+    assert list(doc["cycles"]) == ["wltc_class3b", "hill_commute"]
+    wltc, hill = doc["cycles"]["wltc_class3b"], doc["cycles"]["hill_commute"]
+    # a built-in cycle is known by its name: no install path in the file
+    assert wltc["builtin"] is True and wltc["file"] is None
+    assert wltc["distance_km"] == pytest.approx(23.266, abs=1e-3)
+    assert hill["file"] == "cycles/hill_commute.csv" and hill["grade_column"] == "grade_pct"
+    assert (hill["grade_min"], hill["grade_max"]) == (pytest.approx(-0.02), pytest.approx(0.04))
