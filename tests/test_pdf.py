@@ -23,6 +23,7 @@ import pypdf
 import pytest
 
 import roadload
+from _problem_scenario import ONLY_FAILING, STALE, problem_result
 from roadload.exporters import pdf as pdf_exporter
 from roadload.report import report_context, write_report
 from roadload.run import StudyResult
@@ -363,3 +364,90 @@ vehicles:
     assert "road-load (coast-down) coefficients, V in km/h, in place of Eq. (2)-(5)" in words
     assert "aerodynamic resistance in still air" not in words  # Eq. (5) does not apply
     assert "Road-load constant term" in words  # f0 in the vehicle's parameter table
+
+
+# -- problems: warnings, failed studies, stale files, cycle facts ---------------------
+
+
+@pytest.fixture(scope="module")
+def problems(tmp_path_factory):
+    """The problem scenario's PDF (warnings, failed and internal studies, a stale file)."""
+    folder = tmp_path_factory.mktemp("problems")
+    result = problem_result(folder / "problems.yaml")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SOURCE_DATE_EPOCH", str(EPOCH))
+        context = {**report_context(result), "stale": STALE}
+    (path,) = pdf_exporter.write_pdf(result, folder / "out", context)
+    pages = [re.sub(r"\s+", " ", p) for p in _pages(pypdf.PdfReader(path))]
+    return {"result": result, "pages": pages, "text": " ".join(pages)}
+
+
+def test_warnings_are_listed_with_their_place_on_the_summary_page(problems):
+    summary = next(p for p in problems["pages"] if "2 Summary Warnings" in p)
+    for w in problems["result"].warnings:
+        assert f"problems.yaml: {w.where}" in summary, w
+        assert w.message in summary, w
+    assert "3 studies could not run; Section 6 gives the reasons." in summary
+    assert (
+        "Stale file. The PDF beside this report (problems.pdf, built 2026-12-15T14:00:00+00:00) "
+        "is older than this run's inputs: built from other inputs (problems.yaml changed)."
+    ) in summary
+
+
+def test_failed_studies_keep_their_place_with_the_reason(problems):
+    text = problems["text"]
+    heads = [
+        "6.1 Broken sweep (could not run)",
+        "6.2 Working sweep",
+        "6.3 Unsolvable (could not run)",
+        "6.4 Exploding models (could not run)",
+    ]
+    at = [text.find(h, text.find("6 Studies The studies")) for h in heads]
+    assert -1 not in at and at == sorted(at), at
+    assert (
+        "Study mass-sweep (sweep) could not run: studies[0] field 'field': unknown field 'x'"
+        in text
+    )
+    assert (
+        "Study bad-solve (solve) could not run: studies[2] field 'mass_kg': no crossing in" in text
+    )
+    assert (
+        "Study exploder (models) could not run because of an internal error (this is a bug in "
+        "roadload: please report it with the scenario file): studies[3]: internal error "
+        "KeyError: 'x'"
+    ) in text
+    # the study that ran is shown as before
+    assert "Working sweep: figures at each value of vehicle mass" in text
+
+
+def test_cycle_tables_show_the_facts_of_the_trace(problems):
+    text = problems["text"]
+    assert "Duration 10 s, 11 samples" in text
+    f = problems["result"].cycle_facts["jump"]
+    assert f"Distance {f.distance_km:.3f} km (trapezoidal, as the engine integrates it)" in text
+    assert "top speed 20 km/h; largest acceleration 5.56 m/s²" in text
+    assert "largest deceleration 1.11 m/s²" in text
+    assert "Grade flat (0 %)" in text
+
+
+def test_no_problem_block_in_a_clean_report(paper):
+    text = re.sub(r"\s+", " ", " ".join(paper[1]))
+    assert "Warnings" not in text and "could not run" not in text and "Stale file" not in text
+    # but the facts of every cycle are there
+    assert "Distance 23.266 km (trapezoidal, as the engine integrates it); published 23.266 km" in (
+        text
+    )
+
+
+def test_a_scenario_whose_only_studies_failed_has_a_studies_section():
+    result = problem_result(studies=ONLY_FAILING, internal=False)
+    assert result.studies == [] and len(result.failed_studies) == 1
+    context = {**report_context(result), "build_time": BUILT}
+    ctx, _ = pdf_exporter.document(result, context)
+    assert [s["title"] for s in ctx["studies"]] == ["Broken sweep (could not run)"]
+    assert ctx["studies"][0]["failed"] and "unknown field 'x'" in ctx["studies"][0]["reason"]
+    studies = next(s for s in ctx["sections"] if s.title == "Studies")
+    assert [c.title for c in studies.children] == ["Broken sweep (could not run)"]
+    html = pdf_exporter.render_html(ctx)
+    assert "This scenario defines no studies" not in html
+    assert "Study mass-sweep (sweep) could not run" in html

@@ -11,6 +11,7 @@ import math
 import re
 import zipfile
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import openpyxl
@@ -19,6 +20,7 @@ import pytest
 import xlsxwriter
 
 import roadload
+from _problem_scenario import ONLY_FAILING, STALE, problem_result
 from _workbook_helpers import close, formula_cells, mismatches, values
 from lo_recalc import recalculate, require_soffice
 from roadload import columns
@@ -545,3 +547,134 @@ def test_cached_error_for_non_finite():
     assert wbmod._cached(1.5) == 1.5
     assert wbmod._cached(math.nan, "#N/A") == "#N/A"
     assert wbmod._cached(math.inf) == "#NUM!"
+
+
+# -- problems: warnings, stale files, cycle facts, failed studies, limits -----------------
+
+
+def _rows(path, sheet) -> list[list]:
+    wb = openpyxl.load_workbook(path, read_only=True)
+    try:
+        return [list(r) for r in wb[sheet].iter_rows(values_only=True)]
+    finally:
+        wb.close()
+
+
+@pytest.fixture(scope="module")
+def problem_book(tmp_path_factory, epoch):
+    folder = tmp_path_factory.mktemp("problems")
+    result = problem_result(folder / "problems.yaml")
+    context = {**report_context(result), "stale": STALE}
+    (path,) = write_workbook(result, folder / "out", context)
+    return result, path
+
+
+def test_about_lists_warnings_with_their_place_and_the_stale_file(problem_book):
+    result, path = problem_book
+    rows = _rows(path, "About")
+    warned = [r[:3] for r in rows if r[0] in {w.code for w in result.warnings}]
+    assert warned == [[w.code, w.message, f"problems.yaml: {w.where}"] for w in result.warnings]
+    notes_ = [r[1] for r in rows if r[0] == "note"]
+    assert notes_ == [
+        "The PDF beside this report (problems.pdf, built 2026-12-15T14:00:00+00:00) is older "
+        "than this run's inputs: built from other inputs (problems.yaml changed).",
+        "3 studies could not run; the Studies sheet gives the reasons in the file's order. "
+        "The other results stand.",
+    ]
+
+
+def test_about_has_a_cycle_facts_table_of_values_with_units(problem_book, written):
+    result, path = problem_book
+    rows = _rows(path, "About")
+    head = next(i for i, r in enumerate(rows) if r[0] == "cycle")
+    assert rows[head][:9] == [
+        "cycle",
+        "samples",
+        "duration [s]",
+        "distance [km]",
+        "top speed [km/h]",
+        "largest acceleration [m/s2]",
+        "largest deceleration [m/s2]",
+        "lowest grade [%]",
+        "highest grade [%]",
+    ]
+    f = result.cycle_facts["jump"]
+    assert rows[head + 1][:9] == [
+        "jump",
+        11,
+        10,
+        pytest.approx(f.distance_km),
+        20,
+        pytest.approx(20 / 3.6),
+        pytest.approx(f.max_decel_m_s2),
+        0,
+        0,
+    ]
+    hill_result, hill_path = written["hill"]
+    rows = _rows(hill_path, "About")
+    head = next(i for i, r in enumerate(rows) if r[0] == "cycle")
+    by_cycle = {r[0]: r for r in rows[head + 1 : head + 3]}
+    assert by_cycle["hill_commute"][7:9] == [pytest.approx(-2.0), pytest.approx(4.0)]
+    assert any(r[1] and str(r[1]).startswith("none: every input") for r in rows)
+
+
+def test_studies_sheet_shows_failed_studies_in_the_files_order(problem_book):
+    _, path = problem_book
+    rows = _rows(path, "Studies")
+    titles = [r[0] for r in rows if r[0] and str(r[0]).endswith(("(could not run)", "sweep"))]
+    assert titles == [
+        "Broken sweep (could not run)",
+        "Working sweep",
+        "Unsolvable (could not run)",
+        "Exploding models (could not run)",
+    ]
+    reasons = [r[1] for r in rows if r[0] == "could not run"]
+    assert reasons[0].startswith(
+        "Study mass-sweep (sweep) could not run: studies[0] field 'field': unknown field 'x'"
+    )
+    assert reasons[1].startswith(
+        "Study bad-solve (solve) could not run: studies[2] field 'mass_kg': no crossing in"
+    )
+    assert reasons[2] == (
+        "Study exploder (models) could not run because of an internal error (this is a bug in "
+        "roadload: please report it with the scenario file): studies[3]: internal error "
+        "KeyError: 'x'"
+    )
+
+
+def test_a_scenario_whose_only_studies_failed_gets_a_studies_sheet(tmp_path, epoch):
+    result = problem_result(studies=ONLY_FAILING, internal=False)
+    assert result.studies == []
+    (path,) = write_workbook(result, tmp_path, report_context(result))
+    rows = _rows(path, "Studies")
+    titles = [r[0] for r in rows if r[0] and r[0].endswith("(could not run)")]
+    assert titles == ["Broken sweep (could not run)"]
+
+
+def _fake_scenario(samples: int):
+    cycle = SimpleNamespace(name="huge", samples=samples)
+    return SimpleNamespace(
+        path=Path("big.yaml"), cycles=[SimpleNamespace(name="ok", samples=10), cycle]
+    )
+
+
+def test_check_limits_refuses_a_cycle_longer_than_a_sheet():
+    with pytest.raises(ExportError) as exc:
+        wbmod.check_limits(_fake_scenario(1_048_576))
+    assert str(exc.value) == (
+        "big.yaml: cycle 'huge' has 1,048,576 samples, but a workbook sheet holds 1,048,576 "
+        "rows, 1,048,571 samples below its 5 header rows: the workbook cannot be written; "
+        "write the other formats only (-f csv -f pdf)"
+    )
+    wbmod.check_limits(_fake_scenario(1_048_576 - DATA_FIRST_ROW))  # the last that fits
+    scenario = _fake_scenario(2_000_000)
+    scenario.path = None
+    with pytest.raises(ExportError, match=r"^<scenario>: cycle 'huge' has 2,000,000 samples"):
+        wbmod.check_limits(scenario)
+
+
+def test_write_workbook_checks_the_limits_before_any_file(tmp_path, results, monkeypatch):
+    monkeypatch.setattr(wbmod, "MAX_CYCLE_SAMPLES", 100)
+    with pytest.raises(ExportError, match="cycle 'wltc_class3b' has 1,801 samples"):
+        write_workbook(results["paper"], tmp_path / "out", report_context(results["paper"]))
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
