@@ -317,7 +317,7 @@ def test_reference_not_covering_the_cycle(write, engine_table):
     ]
 
 
-def test_report_writes_studies_and_exits_1_on_a_study_error(tmp_path, write):
+def test_report_writes_studies_and_exits_3_on_a_study_error(tmp_path, write):
     text = scenario_yaml() + (
         "\nstudies:\n"
         "  - {id: m, kind: sweep, field: mass_kg, values: [1000, 1100]}\n"
@@ -326,7 +326,7 @@ def test_report_writes_studies_and_exits_1_on_a_study_error(tmp_path, write):
     path = write("s.yaml", text)
     out = tmp_path / "out"
     result = CliRunner().invoke(main, [str(path), "-o", str(out), "-f", "csv"])
-    assert result.exit_code == 1
+    assert result.exit_code == 3  # written, but a study failed
     assert f"error: {path}: studies[1] (bad): field: unknown field 'wings_m2'" in result.stderr
     folder = out / "test" / "studies"
     assert pd.read_csv(folder / "m.csv")["mass_kg"].tolist() == [1000, 1100]

@@ -497,7 +497,12 @@ def test_byte_identical_with_source_date_epoch(tmp_path, results, monkeypatch):
 def test_report_writes_the_workbook(tmp_path, results, monkeypatch):
     monkeypatch.setenv("SOURCE_DATE_EPOCH", EPOCH)
     folder = write_report(results["weird"], tmp_path, formats=("xlsx",))
-    assert sorted(p.name for p in folder.iterdir()) == ["weird.xlsx"]
+    # the workbook, and roadload's own manifest and lock (see test_reportdir.py)
+    assert sorted(p.name for p in folder.iterdir()) == [
+        ".roadload.lock",
+        "roadload-manifest.json",
+        "weird.xlsx",
+    ]
 
 
 def test_model_without_formula_is_an_error(tmp_path, results, monkeypatch):

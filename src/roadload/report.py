@@ -107,11 +107,9 @@ def preflight(scenario: Scenario, out_root: str | Path, formats=FORMATS) -> None
     formats = normalise_formats(formats)
     check_target(target_folder(out_root, scenario.id), scenario.input_files)
     if "xlsx" in formats:
-        from .exporters import workbook  # heavy import, only when asked for
+        from .exporters.workbook import check_limits  # heavy import, only when asked for
 
-        check_limits = getattr(workbook, "check_limits", None)  # TODO(merge): exporters branch
-        if check_limits is not None:
-            check_limits(scenario)
+        check_limits(scenario)
 
 
 def _run_id(context: dict, formats: Sequence[str]) -> str:

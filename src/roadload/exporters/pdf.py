@@ -1405,10 +1405,15 @@ def _unique_af(document, pdf) -> None:
 def build_pdf(
     result: ScenarioResult,
     context: dict,
-    workers: int = WORKERS,
+    workers: int | None = None,
     timings: dict | None = None,
 ) -> bytes:
-    """The report's PDF bytes; ``timings`` (if given) receives the seconds of each step."""
+    """The report's PDF bytes; ``timings`` (if given) receives the seconds of each step.
+
+    ``workers``: processes drawing the figures (default :data:`WORKERS`, read at call
+    time, so that a batch's worker processes can set it to 1).
+    """
+    workers = WORKERS if workers is None else workers
     t0 = time.perf_counter()
     ctx, refs = document(result, context)
     svgs = figs.draw_all([r.job for r in refs], workers=workers)
