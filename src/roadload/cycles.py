@@ -20,6 +20,7 @@ import numpy as np
 
 from . import resources
 from .errors import CycleError, InputFileError
+from .inputs import check_regular_file
 from .units import SPEED_UNITS_TO_KMH
 from .yamlio import load_yaml_file
 
@@ -343,8 +344,9 @@ def parse_number(cell) -> float:
 
 def read_csv_rows(path: Path):
     """A CSV file's header and its non-blank rows as (line number, cells)."""
+    opened = check_regular_file(path, CycleError)  # before open: a FIFO would block
     try:
-        with path.open(newline="", encoding="utf-8-sig") as fh:
+        with opened.open(newline="", encoding="utf-8-sig") as fh:
             reader = csv.reader(fh)
             try:
                 header = next(reader)
@@ -363,8 +365,9 @@ def read_csv_rows(path: Path):
 def _read_xlsx_rows(path: Path, sheet: str | None):
     import openpyxl  # imported here: only .xlsx cycles need it
 
+    opened = check_regular_file(path, CycleError)
     try:
-        wb = openpyxl.load_workbook(path, read_only=True, data_only=True)
+        wb = openpyxl.load_workbook(opened, read_only=True, data_only=True)
     except FileNotFoundError:
         raise CycleError(path, None, "file not found") from None
     except Exception as exc:  # openpyxl raises many kinds for a bad file

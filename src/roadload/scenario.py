@@ -36,6 +36,7 @@ from . import cycles as cyc
 from . import equations as eq
 from .errors import InputFileError, ScenarioError
 from .fuels import BUILTIN_FUELS
+from .inputs import check_regular_file
 from .output import safe_name
 from .problems import StudyFailure
 from .units import KM_PER_MILE, N_PER_LBF, SPEED_UNITS_TO_KMH
@@ -800,7 +801,9 @@ def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario file (see the module docstring)."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = check_regular_file(path).read_text(encoding="utf-8")
+    except InputFileError as exc:
+        raise ScenarioError(path, [(exc.where, exc.message)]) from None
     except FileNotFoundError:
         raise ScenarioError(path, [(None, "file not found")]) from None
     except (UnicodeDecodeError, OSError) as exc:

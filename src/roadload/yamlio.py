@@ -12,6 +12,7 @@ from pathlib import Path
 import yaml
 
 from .errors import InputFileError
+from .inputs import check_regular_file
 
 
 class DuplicateKeyError(yaml.constructor.ConstructorError):
@@ -56,10 +57,11 @@ def load_yaml_text(text: str, path: str | Path | None = None):
 
 
 def load_yaml_file(path: str | Path):
-    """Read and parse a YAML file safely (see :func:`load_yaml_text`)."""
+    """Read and parse a YAML file safely (see :func:`load_yaml_text`); only a regular file
+    is read (:func:`roadload.inputs.check_regular_file`)."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = check_regular_file(path).read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputFileError(path, None, "file not found") from None
     except UnicodeDecodeError as exc:
