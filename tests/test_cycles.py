@@ -186,8 +186,8 @@ def test_user_xlsx(tmp_path):
         ),
         ("time_s,speed_kmh\n0,0\n", "a cycle needs at least 2 rows of data, found 1"),
         (
-            "t,speed_kmh\n0,0\n1,1\n",
-            "row 1: no 'time_s' column in the header (found: t, speed_kmh)",
+            "speed_kmh,grade\n0,0\n1,0\n",
+            "row 1: no 'time_s' column in the header (it has speed_kmh, grade)",
         ),
     ],
 )

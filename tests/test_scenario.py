@@ -134,7 +134,14 @@ def vehicle_with(old: str, new: str) -> str:
         ),
         (
             scenario_yaml(cycles="[{name: long, breakpoints: [[0, 0], [1.0e12, 0]]}]"),
-            "s.yaml: cycles[0]: 1e+12 s in steps of 1 s is more than 10,000,000 samples",
+            "s.yaml: cycles[0]: breakpoint 2: time 1e+12 s is beyond 1e+07 s (about 115 days), "
+            "the longest a cycle may span",
+        ),
+        (
+            scenario_yaml(cycles="[{name: long, breakpoints: [[0, 0], [5.0e6, 0]]}]"),
+            "s.yaml: cycles[0]: step_s: 5e+06 s in steps of 1 s is 5,000,001 samples, more than "
+            "2,000,000; use a larger step, or raise the limit with max_samples: on the cycle "
+            "(up to 20,000,000)",
         ),
     ],
 )

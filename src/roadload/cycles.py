@@ -9,8 +9,13 @@ column names its unit (``speed_kmh``, ``speed_m_s``, ``speed_mph``).
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import difflib
+import itertools
 import math
+import zipfile
+from array import array
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cache, lru_cache
@@ -20,7 +25,7 @@ import numpy as np
 
 from . import resources
 from .errors import CycleError, InputFileError
-from .inputs import check_regular_file
+from .inputs import check_regular_file, excerpt, quoted
 from .units import SPEED_UNITS_TO_KMH
 from .yamlio import load_yaml_file
 
@@ -28,10 +33,48 @@ TIME_COLUMN = "time_s"
 SPEED_COLUMNS = {f"speed_{unit}": unit for unit in SPEED_UNITS_TO_KMH}
 GRADE_COLUMNS = {"grade": 1.0, "grade_pct": 0.01}
 """Grade columns a cycle file may have, with the factor to a fraction."""
+ELEVATION_COLUMN = "elevation_m"
+"""A column of elevations [m], the other way to give a grade (see :func:`grade_from_elevation`)."""
+GRADE_SOURCES = (*GRADE_COLUMNS, ELEVATION_COLUMN)
+"""The columns a grade may come from; a file gives at most one."""
+KNOWN_COLUMNS = (TIME_COLUMN, *SPEED_COLUMNS, *GRADE_SOURCES)
+"""Every column a cycle file may have; any other is refused unless listed in ignore_columns."""
 MAX_GRADE = 0.5
 """Steepest grade a cycle may give [-]; anything steeper is surely a unit mistake."""
-MAX_SAMPLES = 10_000_000
-"""Most samples a breakpoint cycle may resample to."""
+MAX_SPEED_KMH = 500.0
+"""Fastest speed a cycle may give [km/h], in any unit after conversion; land-speed records
+aside, anything faster is a unit or column mistake (and 1e200 would overflow the plots)."""
+MAX_TIME_S = 1.0e7
+"""Largest time a cycle may give, either sign [s] (about 115 days)."""
+MIN_STEP_S = 1.0e-3
+"""Shortest resampling step of a breakpoint cycle [s] (1 kHz is finer than any logger's trace)."""
+ELEVATION_STANDSTILL_TOLERANCE_M = 0.1
+"""Largest elevation change [m] over an interval at standstill that is dropped rather than
+refused: a step of the 0.1 m to which elevations are commonly given (barometric drift at a
+traffic light is of that order); its grade work, m g 0.1 m, is 1.5 kJ for a 1500 kg car."""
+DEFAULT_MAX_SAMPLES = 2_000_000
+"""Most samples a cycle may have (rows of a trace file, or samples after resampling
+breakpoints) unless the scenario's cycle entry raises it with ``max_samples:``. Two million
+samples is 23 days at 1 Hz or 5.5 hours at 100 Hz."""
+MAX_SAMPLES_CEILING = 20_000_000
+"""Most samples ``max_samples:`` may allow (the engine keeps some 30 columns per sample)."""
+CSV_BYTES_PER_SAMPLE = 100
+"""Size allowed to a .csv cycle per allowed sample: 200 MB at the default sample limit."""
+XLSX_BYTES_PER_SAMPLE = 25
+"""Compressed size allowed to an .xlsx cycle per allowed sample: 50 MB at the default."""
+MAX_XLSX_PART_BYTES = 20_000_000
+"""Largest unpacked size of an .xlsx part other than a sheet (shared strings, styles...):
+openpyxl reads those whole, so a small zip must not unpack to gigabytes."""
+
+
+MIN_FILE_LIMIT_BYTES = 1_000_000
+"""The size limit of a cycle file is never below this (an empty .xlsx has some 5 kB)."""
+
+
+def max_file_bytes(suffix: str, max_samples: int = DEFAULT_MAX_SAMPLES) -> int:
+    """Largest cycle file read for ``max_samples`` [bytes]: checked before reading."""
+    per = XLSX_BYTES_PER_SAMPLE if suffix.lower() == ".xlsx" else CSV_BYTES_PER_SAMPLE
+    return max(per * max_samples, MIN_FILE_LIMIT_BYTES)
 
 
 @dataclass(frozen=True)
@@ -175,13 +218,23 @@ def check_phases(
 
 
 def _check_trace(time_s, speed_kmh, path, rows: Sequence[int] | None = None, what="row"):
-    """Time strictly increasing, speed >= 0, at least two samples."""
+    """At least two samples; finite time within MAX_TIME_S, strictly increasing;
+    speed from 0 to MAX_SPEED_KMH."""
     if time_s.size < 2:
         raise CycleError(path, None, f"a cycle needs at least 2 rows, found {time_s.size}")
 
     def loc(i):
         return f"{what} {rows[i] if rows is not None else i + 1}"
 
+    far = np.flatnonzero(~(np.abs(time_s) <= MAX_TIME_S))  # ~(<=) also catches nan
+    if far.size:
+        i = int(far[0])
+        raise CycleError(
+            path,
+            loc(i),
+            f"time {time_s[i]:g} s is beyond {MAX_TIME_S:g} s (about 115 days), "
+            "the longest a cycle may span",
+        )
     bad = np.flatnonzero(np.diff(time_s) <= 0)
     if bad.size:
         i = int(bad[0]) + 1
@@ -194,6 +247,15 @@ def _check_trace(time_s, speed_kmh, path, rows: Sequence[int] | None = None, wha
     if neg.size:
         i = int(neg[0])
         raise CycleError(path, loc(i), f"speed must not be negative, got {speed_kmh[i]:g}")
+    fast = np.flatnonzero(~(speed_kmh <= MAX_SPEED_KMH))
+    if fast.size:
+        i = int(fast[0])
+        raise CycleError(
+            path,
+            loc(i),
+            f"speed {speed_kmh[i]:g} km/h is above {MAX_SPEED_KMH:g} km/h, the fastest a cycle "
+            "may give: is the unit in the speed column's name right?",
+        )
 
 
 def make_cycle(
@@ -237,6 +299,7 @@ def cycle_from_breakpoints(
     step_s: float = 1.0,
     phases: Sequence[Phase] = (),
     path: Path | None = None,
+    max_samples: int = DEFAULT_MAX_SAMPLES,
     **meta,
 ) -> Cycle:
     """A modal cycle: speed linear between breakpoints, resampled every ``step_s`` [s].
@@ -247,16 +310,19 @@ def cycle_from_breakpoints(
     t = np.asarray(time_s, dtype=float)
     v = np.asarray(speed_kmh, dtype=float)
     _check_trace(t, v, path, what="breakpoint")
-    if not step_s > 0:
-        raise CycleError(path, "step_s", f"must be > 0, got {step_s!r}")
-    if (t[-1] - t[0]) / step_s > MAX_SAMPLES:
+    if not step_s >= MIN_STEP_S:
+        raise CycleError(path, "step_s", f"must be at least {MIN_STEP_S:g} s, got {step_s!r}")
+    # counted before the grid is allocated: 1e7 s in steps of 1 ms would take 80 GB
+    samples = math.floor((t[-1] - t[0]) / step_s + 1e-9) + 1
+    if samples > max_samples:
         raise CycleError(
             path,
-            None,
-            f"{t[-1] - t[0]:g} s in steps of {step_s:g} s is more than {MAX_SAMPLES:,} samples",
+            "step_s",
+            f"{t[-1] - t[0]:g} s in steps of {step_s:g} s is {samples:,} samples, more than "
+            f"{max_samples:,}; use a larger step, or raise the limit with max_samples: on the "
+            f"cycle (up to {MAX_SAMPLES_CEILING:,})",
         )
-    n = int(math.floor((t[-1] - t[0]) / step_s + 1e-9))
-    grid = t[0] + step_s * np.arange(n + 1)
+    grid = t[0] + step_s * np.arange(samples)
     if not math.isclose(grid[-1], t[-1]):
         grid = np.append(grid, t[-1])
     return make_cycle(name, grid, np.interp(grid, t, v), phases=phases, path=path, **meta)
@@ -266,70 +332,260 @@ def cycle_from_breakpoints(
 # Reading cycle files
 # --------------------------------------------------------------------------
 
+_OUTSIDE = "not shown: the file is outside the scenario's folder"
 
-def _parse_table(header: list, rows: list[tuple[int, list]], path: Path):
-    """Validate a header and data rows from a CSV or sheet; return arrays."""
-    names = [("" if h is None else str(h)).strip() for h in header]
+# Names people give a grade or elevation column, and the column they mean; the
+# did-you-mean of difflib does not see that 'slope' is a grade.
+_COLUMN_HINTS = {
+    "slope": "grade",
+    "gradient": "grade",
+    "incline": "grade",
+    "grade_%": "grade_pct",
+    "grade_percent": "grade_pct",
+    "slope_pct": "grade_pct",
+    "elevation": "elevation_m",
+    "altitude": "elevation_m",
+    "altitude_m": "elevation_m",
+    "height_m": "elevation_m",
+    "time": "time_s",
+    "speed": "speed_kmh",
+}
+
+
+def _blank(cell) -> bool:
+    return cell is None or (isinstance(cell, str) and not cell.strip())
+
+
+@dataclass(frozen=True)
+class _Columns:
+    """Where the used columns are in a header, and which columns may hold nothing."""
+
+    index: dict[str, int]
+    """Used column -> its index: time first, then speed, then the grade source (if any)."""
+    speed: str
+    grade: str | None
+    unnamed: tuple[int, ...]
+    width: int
+
+
+def _columns(header: Sequence, path: Path, ignore: Sequence[str], show: bool) -> _Columns:
+    """Check a header: every column used, listed in ``ignore``, or refused."""
+    names = ["" if h is None else str(h) for h in header]
+
+    def name(n: str) -> str:
+        return quoted(n) if show else "(its name is " + _OUTSIDE + ")"
+
     twice = sorted({n for n in names if n and names.count(n) > 1})
     if twice:
-        raise CycleError(path, "row 1", f"column {twice[0]!r} appears more than once")
-    if TIME_COLUMN not in names:
+        raise CycleError(path, "row 1", f"column {name(twice[0])} appears more than once")
+    missing = [c for c in ignore if c not in names]
+    if missing:
+        has = ", ".join(n for n in names if n) if show else f"{len(names)} columns ({_OUTSIDE})"
         raise CycleError(
-            path, "row 1", f"no '{TIME_COLUMN}' column in the header (found: {', '.join(names)})"
+            path, "ignore_columns", f"the file has no column {missing[0]!r}; it has {has}"
         )
-    speed_cols = [n for n in names if n.startswith("speed")]
-    unknown = [n for n in speed_cols if n not in SPEED_COLUMNS]
-    if unknown:
-        raise CycleError(
-            path,
-            "row 1",
-            f"unknown speed unit in column '{unknown[0]}'; the speed column must be one of "
-            + ", ".join(SPEED_COLUMNS),
-        )
-    if len(speed_cols) != 1:
-        raise CycleError(
-            path,
-            "row 1",
-            "exactly one speed column is needed (one of " + ", ".join(SPEED_COLUMNS) + f"), "
-            f"found {len(speed_cols)}",
-        )
-    grade_cols = [n for n in names if n in GRADE_COLUMNS]
-    if len(grade_cols) > 1:
-        raise CycleError(path, "row 1", "give the grade once: 'grade' (fraction) or 'grade_pct'")
-    wanted = [TIME_COLUMN, speed_cols[0], *grade_cols]
-    idx = {n: names.index(n) for n in wanted}
-    data = {n: np.empty(len(rows)) for n in wanted}
-    for k, (rownum, cells) in enumerate(rows):
-        for n in wanted:
-            j = idx[n]
-            cell = cells[j] if j < len(cells) else None
-            if cell is None or (isinstance(cell, str) and not cell.strip()):
-                raise CycleError(path, f"row {rownum}", f"missing value in column '{n}'")
-            try:
-                data[n][k] = parse_number(cell)
-            except (TypeError, ValueError):
-                raise CycleError(
-                    path, f"row {rownum}", f"column '{n}': {cell!r} is not a finite number"
-                ) from None
-    rownums = [r for r, _ in rows]
-    if len(rows) < 2:
-        raise CycleError(path, None, f"a cycle needs at least 2 rows of data, found {len(rows)}")
-    unit = SPEED_COLUMNS[speed_cols[0]]
-    speed_kmh = SPEED_UNITS_TO_KMH[unit](data[speed_cols[0]])
-    _check_trace(data[TIME_COLUMN], speed_kmh, path, rows=rownums)
-    grade = data[grade_cols[0]] * GRADE_COLUMNS[grade_cols[0]] if grade_cols else None
-    if grade is not None:
-        steep = np.flatnonzero(np.abs(grade) > MAX_GRADE)
-        if steep.size:
-            k = int(steep[0])
+    used: dict[str, int] = {}
+    unnamed = []
+    for j, n in enumerate(names):
+        if n in ignore:
+            continue
+        if not n.strip():
+            unnamed.append(j)  # refused below if a row holds a value in it
+            continue
+        if n in KNOWN_COLUMNS:
+            used[n] = j
+            continue
+        where = "row 1"
+        folded = n.strip().casefold().replace(" ", "_")
+        if show and folded in KNOWN_COLUMNS:
             raise CycleError(
                 path,
-                f"row {rownums[k]}",
-                f"grade {grade[k]:g} ({grade[k] * 100:g} %) is steeper than {MAX_GRADE:g} "
-                f"({MAX_GRADE * 100:g} %): is a percentage in the 'grade' column (a fraction)? "
-                "The method's small-angle form holds up to about 15 %",
+                where,
+                f"column {quoted(n)}: did you mean '{folded}'? headers are matched exactly "
+                "(case and spaces count)",
             )
-    return data[TIME_COLUMN], speed_kmh, grade, unit
+        if show and n.startswith("speed"):
+            raise CycleError(
+                path,
+                where,
+                f"unknown speed unit in column {quoted(n)}; the speed column must be one of "
+                + ", ".join(SPEED_COLUMNS),
+            )
+        if show:
+            close = [_COLUMN_HINTS[folded]] if folded in _COLUMN_HINTS else []
+            close = close or difflib.get_close_matches(folded, KNOWN_COLUMNS, n=1, cutoff=0.6)
+            hint = f"did you mean '{close[0]}'? " if close else ""
+            what = f"unknown column {quoted(n)}: {hint}"
+        else:
+            what = f"column {j + 1} is not a known column (its name is {_OUTSIDE}); "
+        raise CycleError(
+            path,
+            where,
+            what + "known columns are " + ", ".join(KNOWN_COLUMNS) + "; a column you mean to "
+            "leave out goes in the cycle's ignore_columns",
+        )
+    if TIME_COLUMN not in used:
+        has = ", ".join(used) or "none of the known columns"
+        raise CycleError(path, "row 1", f"no '{TIME_COLUMN}' column in the header (it has {has})")
+    speeds = [n for n in used if n in SPEED_COLUMNS]
+    if len(speeds) != 1:
+        raise CycleError(
+            path,
+            "row 1",
+            "exactly one speed column is needed (one of " + ", ".join(SPEED_COLUMNS) + "), "
+            f"found {len(speeds)}" + (f" ({', '.join(speeds)})" if speeds else ""),
+        )
+    grades = [n for n in used if n in GRADE_SOURCES]
+    if len(grades) > 1:
+        raise CycleError(
+            path,
+            "row 1",
+            f"give the grade once: 'grade' (fraction), 'grade_pct' or '{ELEVATION_COLUMN}', "
+            f"not {' and '.join(grades)}",
+        )
+    order = [TIME_COLUMN, speeds[0], *grades]
+    return _Columns(
+        index={n: used[n] for n in order},
+        speed=speeds[0],
+        grade=grades[0] if grades else None,
+        unnamed=tuple(unnamed),
+        width=len(names),
+    )
+
+
+def _parse_rows(
+    rows: Iterable[tuple[int, Sequence]],
+    cols: _Columns,
+    path: Path,
+    max_samples: int,
+    decimal_comma: bool,
+    show: bool,
+):
+    """The used columns of the data rows as float arrays, and the rows' line numbers.
+
+    Only the numbers are kept (8 bytes a cell), and reading stops at
+    ``max_samples`` rows: memory follows what is kept, not the file's size.
+    """
+    names = list(cols.index)
+    index = list(cols.index.values())
+    data = [array("d") for _ in names]
+    rownums = array("q")
+    width = cols.width
+    for rownum, cells in rows:
+        if len(rownums) >= max_samples:
+            raise CycleError(
+                path,
+                f"row {rownum}",
+                f"more than {max_samples:,} samples, the most a cycle may have; a scenario "
+                f"may raise the limit with max_samples: on the cycle (up to "
+                f"{MAX_SAMPLES_CEILING:,})",
+            )
+        for k, j in enumerate(index):
+            cell = cells[j] if j < len(cells) else None
+            if _blank(cell):
+                raise CycleError(path, f"row {rownum}", f"missing value in column '{names[k]}'")
+            try:
+                if decimal_comma and isinstance(cell, str) and "," in cell:
+                    if "." in cell or cell.count(",") > 1:
+                        raise ValueError(cell)
+                    cell = cell.replace(",", ".")
+                data[k].append(parse_number(cell))
+            except (TypeError, ValueError):
+                shown = quoted(cells[j]) if show else f"the cell ({_OUTSIDE})"
+                raise CycleError(
+                    path, f"row {rownum}", f"column '{names[k]}': {shown} is not a finite number"
+                ) from None
+        if len(cells) > width and not all(_blank(c) for c in cells[width:]):
+            raise CycleError(
+                path,
+                f"row {rownum}",
+                f"a value beyond the header's {width} columns; give it a name in the header "
+                "(and list it in ignore_columns if it is not a cycle column)",
+            )
+        for j in cols.unnamed:
+            if j < len(cells) and not _blank(cells[j]):
+                raise CycleError(
+                    path,
+                    f"row {rownum}",
+                    f"column {j + 1} has no name in the header but holds a value; name it "
+                    "(and list it in ignore_columns if it is not a cycle column)",
+                )
+        rownums.append(rownum)
+    arrays = {
+        n: np.frombuffer(d, dtype=float) if len(d) else np.empty(0)
+        for n, d in zip(names, data, strict=True)
+    }
+    return arrays, np.frombuffer(rownums, dtype=np.int64) if len(rownums) else np.empty(0, int)
+
+
+def _check_grade(grade: np.ndarray, rownums, path: Path, column: str) -> None:
+    steep = np.flatnonzero(np.abs(grade) > MAX_GRADE)
+    if steep.size:
+        k = int(steep[0])
+        hint = (
+            "is a percentage in the 'grade' column (a fraction)? "
+            if column == "grade"
+            else "is the unit right? "
+        )
+        raise CycleError(
+            path,
+            f"row {rownums[k]}",
+            f"grade {grade[k]:g} ({grade[k] * 100:g} %) is steeper than {MAX_GRADE:g} "
+            f"({MAX_GRADE * 100:g} %): {hint}"
+            "The method's small-angle form holds up to about 15 %",
+        )
+
+
+def grade_from_elevation(
+    time_s: np.ndarray,
+    speed_kmh: np.ndarray,
+    elevation_m: np.ndarray,
+    path: Path | None = None,
+    rows: Sequence[int] | None = None,
+) -> np.ndarray:
+    """The grade of every sample from elevations [m] (see :data:`ELEVATION_COLUMN`).
+
+    The grade of sample i applies to the interval (t_(i-1), t_i], as the engine
+    uses it: grade_i = (h_i - h_(i-1)) / dd_i with the interval's trapezoidal
+    distance dd_i [m]. Grade work m g grade_i dd_i is then m g (h_i - h_(i-1)),
+    and over any stretch m g times its elevation change. Sample 0 gets grade 0.
+    An interval at standstill (dd_i = 0) gets grade 0; an elevation change
+    there of more than :data:`ELEVATION_STANDSTILL_TOLERANCE_M` is refused,
+    as its grade work would be lost.
+    """
+
+    def row(i: int) -> str:
+        return f"row {rows[i] if rows is not None else i + 1}"
+
+    t = np.asarray(time_s, dtype=float)
+    v = np.asarray(speed_kmh, dtype=float) / 3.6
+    h = np.asarray(elevation_m, dtype=float)
+    dh = np.diff(h)
+    dd = (v[1:] + v[:-1]) / 2.0 * np.diff(t)
+    still = dd == 0
+    lost = np.flatnonzero(still & (np.abs(dh) > ELEVATION_STANDSTILL_TOLERANCE_M))
+    if lost.size:
+        i = int(lost[0]) + 1
+        raise CycleError(
+            path,
+            row(i),
+            f"the elevation changes by {dh[i - 1]:g} m (from {h[i - 1]:g} m to {h[i]:g} m) "
+            "while the vehicle stands still: with no distance there is no grade to carry it; "
+            f"more than {ELEVATION_STANDSTILL_TOLERANCE_M:g} m is refused",
+        )
+    grade = np.zeros_like(t)
+    grade[1:] = np.divide(dh, dd, out=np.zeros_like(dh), where=~still)
+    steep = np.flatnonzero(np.abs(grade) > MAX_GRADE)
+    if steep.size:
+        i = int(steep[0])
+        raise CycleError(
+            path,
+            row(i),
+            f"the elevation step of {dh[i - 1]:g} m over {dd[i - 1]:g} m gives a grade of "
+            f"{grade[i]:g} ({grade[i] * 100:g} %), steeper than {MAX_GRADE:g} "
+            f"({MAX_GRADE * 100:g} %)",
+        )
+    return grade
 
 
 def parse_number(cell) -> float:
@@ -342,59 +598,137 @@ def parse_number(cell) -> float:
     return value
 
 
-def read_csv_rows(path: Path):
-    """A CSV file's header and its non-blank rows as (line number, cells)."""
-    opened = check_regular_file(path, CycleError)  # before open: a FIFO would block
+_DELIMITERS = {",": "comma", ";": "semicolon", "\t": "tab"}
+MAX_HEADER_CHARS = 1 << 20
+"""Longest header line a CSV cycle may have [characters]."""
+
+
+def _sniff_delimiter(first_line: str, path: Path) -> str:
+    """The delimiter of a CSV file: the one of comma, semicolon and tab in its header line.
+
+    A header naming its columns holds exactly one of them (or none: one column,
+    read as comma-separated); a header with two kinds is refused, naming them.
+    """
+    found = [d for d in _DELIMITERS if d in first_line]
+    if len(found) > 1:
+        raise CycleError(
+            path,
+            "row 1",
+            "the header holds more than one kind of delimiter ("
+            + " and ".join(_DELIMITERS[d] for d in found)
+            + "); use one of comma, semicolon or tab between the columns",
+        )
+    return found[0] if found else ","
+
+
+def _open_text_error(path: Path, exc: Exception, line: int | None) -> CycleError:
+    where = f"line {line}" if line else None
+    if isinstance(exc, UnicodeDecodeError):
+        return CycleError(path, where, f"not UTF-8 text ({exc.reason})")
+    if isinstance(exc, csv.Error):
+        return CycleError(path, where, f"not readable as CSV ({exc})")
+    return CycleError(path, where, f"cannot be read ({getattr(exc, 'strerror', None) or exc})")
+
+
+def _csv_rows(path: Path, opened: Path):
+    """Yield (line number, cells) of a CSV file's header and non-blank rows; then close it.
+
+    The first item is the header with the delimiter (see :func:`_sniff_delimiter`).
+    """
+    reader = None
     try:
         with opened.open(newline="", encoding="utf-8-sig") as fh:
-            reader = csv.reader(fh)
-            try:
-                header = next(reader)
-            except StopIteration:
-                raise CycleError(path, None, "the file is empty") from None
-            rows = [(reader.line_num, row) for row in reader if any(c.strip() for c in row)]
-    except FileNotFoundError:
-        raise CycleError(path, None, "file not found") from None
-    except UnicodeDecodeError as exc:
-        raise CycleError(path, None, f"not UTF-8 text ({exc.reason})") from None
-    except OSError as exc:
-        raise CycleError(path, None, f"cannot be read ({exc.strerror})") from None
-    return header, rows
+            first = fh.readline(MAX_HEADER_CHARS)
+            if not first:
+                raise CycleError(path, None, "the file is empty")
+            if len(first) >= MAX_HEADER_CHARS and not first.endswith("\n"):
+                raise CycleError(
+                    path, "row 1", f"the header line is longer than {MAX_HEADER_CHARS:,} characters"
+                )
+            delimiter = _sniff_delimiter(first.rstrip("\r\n"), path)
+            reader = csv.reader(itertools.chain([first], fh), delimiter=delimiter)
+            yield delimiter, next(reader)
+            for row in reader:
+                if any(c.strip() for c in row):
+                    yield reader.line_num, row
+    except UnicodeDecodeError as exc:  # decoded in chunks: the line is not known
+        raise _open_text_error(path, exc, None) from None
+    except (csv.Error, OSError) as exc:
+        raise _open_text_error(path, exc, reader.line_num if reader else 1) from None
 
 
-def _read_xlsx_rows(path: Path, sheet: str | None):
+def read_csv_rows(path: Path):
+    """A CSV file's header and its non-blank rows as (line number, cells).
+
+    Only a regular file is read (:func:`roadload.inputs.check_regular_file`);
+    the delimiter is found as :func:`_sniff_delimiter` says.
+    """
+    path = Path(path)
+    rows = _csv_rows(path, check_regular_file(path, CycleError))
+    _, header = next(rows)
+    return header, list(rows)
+
+
+def _check_xlsx_archive(path: Path, opened: Path) -> None:
+    """An .xlsx file is a zip archive whose parts openpyxl reads whole stay small."""
+    if not zipfile.is_zipfile(opened):
+        raise CycleError(
+            path,
+            None,
+            "not an .xlsx workbook (it is not a zip archive; if it is a CSV file, name it .csv)",
+        )
+    try:
+        with zipfile.ZipFile(opened) as z:
+            for info in z.infolist():
+                if not info.filename.startswith("xl/worksheets/") and (
+                    info.file_size > MAX_XLSX_PART_BYTES
+                ):
+                    raise CycleError(
+                        path,
+                        None,
+                        f"the workbook part {excerpt(info.filename)!r} unpacks to "
+                        f"{info.file_size:,} bytes, more than the {MAX_XLSX_PART_BYTES:,} "
+                        "allowed for a part other than a sheet",
+                    )
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise CycleError(path, None, f"not a readable .xlsx workbook ({exc})") from None
+
+
+def _xlsx_rows(path: Path, opened: Path, sheet: str | None, show: bool):
+    """Yield (row number, cells) of a sheet's header and non-blank rows, streaming."""
     import openpyxl  # imported here: only .xlsx cycles need it
 
-    opened = check_regular_file(path, CycleError)
+    _check_xlsx_archive(path, opened)
     try:
         wb = openpyxl.load_workbook(opened, read_only=True, data_only=True)
-    except FileNotFoundError:
-        raise CycleError(path, None, "file not found") from None
     except Exception as exc:  # openpyxl raises many kinds for a bad file
-        raise CycleError(path, None, f"not a readable .xlsx workbook ({exc})") from None
+        raise CycleError(path, None, f"not a readable .xlsx workbook ({excerpt(exc)})") from None
     try:
+        n = len(wb.sheetnames)
+        if show:
+            sheets = f"{n} sheets: " + ", ".join(map(quoted, wb.sheetnames))
+        else:
+            sheets = f"{n} sheets (their names are {_OUTSIDE})"
         if sheet is None:
+            if n > 1:
+                raise CycleError(
+                    path, "sheet", f"the workbook has {sheets}; name the one to read with sheet:"
+                )
             ws = wb.worksheets[0]
         elif sheet in wb.sheetnames:
             ws = wb[sheet]
         else:
-            raise CycleError(
-                path, "sheet", f"no sheet {sheet!r}; the workbook has {', '.join(wb.sheetnames)}"
-            )
+            raise CycleError(path, "sheet", f"no sheet {sheet!r}; the workbook has {sheets}")
         it = ws.iter_rows(values_only=True)
         try:
-            header = list(next(it))
+            yield None, list(next(it))
         except StopIteration:
             raise CycleError(path, None, "the sheet is empty") from None
-        rows = []
         for k, row in enumerate(it, start=2):
-            cells = list(row)
-            if all(c is None or (isinstance(c, str) and not c.strip()) for c in cells):
-                continue
-            rows.append((k, cells))
+            if not all(_blank(c) for c in row):
+                yield k, row
     finally:
         wb.close()
-    return header, rows
 
 
 def read_cycle_file(
@@ -404,35 +738,87 @@ def read_cycle_file(
     sheet: str | None = None,
     breakpoints: bool = False,
     step_s: float = 1.0,
+    ignore_columns: Sequence[str] = (),
+    max_samples: int = DEFAULT_MAX_SAMPLES,
+    show_content: bool = True,
     **meta,
 ) -> Cycle:
     """Read a user cycle from a CSV file or an .xlsx sheet.
 
     The header names ``time_s``, one speed column with its unit
-    (``speed_kmh``, ``speed_m_s`` or ``speed_mph``) and optionally ``grade``
-    (fraction) or ``grade_pct``. Time steps need not be uniform. With
+    (``speed_kmh``, ``speed_m_s`` or ``speed_mph``) and optionally the grade as
+    ``grade`` (fraction), ``grade_pct`` or ``elevation_m`` (see
+    :func:`grade_from_elevation`). Any other column is refused unless listed in
+    ``ignore_columns``. Time steps need not be uniform. With
     ``breakpoints=True`` the rows are a modal cycle's breakpoints, resampled
-    every ``step_s`` seconds.
+    every ``step_s`` seconds. At most ``max_samples`` rows (and samples after
+    resampling) are read, and the file may be at most :func:`max_file_bytes`.
+    With ``show_content=False`` (a file outside the scenario's folder) no
+    error quotes the file's text.
     """
     path = Path(path)
     suffix = path.suffix.lower()
-    if suffix == ".csv":
-        header, rows = read_csv_rows(path)
-    elif suffix in (".xlsx", ".xlsm"):
-        header, rows = _read_xlsx_rows(path, sheet)
-    else:
+    if suffix in (".xlsm", ".xltm"):
+        raise CycleError(
+            path, None, "macro-enabled workbooks are not read; save the sheet as .xlsx or .csv"
+        )
+    if suffix == ".xls":
+        raise CycleError(
+            path, None, "the old Excel format .xls is not read; save the workbook as .xlsx"
+        )
+    if suffix not in (".csv", ".xlsx"):
         raise CycleError(path, None, f"unknown cycle file type {suffix!r}; use .csv or .xlsx")
-    time_s, speed_kmh, grade, unit = _parse_table(header, rows, path)
-    grade_col = next((n for n in map(str, header) if n.strip() in GRADE_COLUMNS), None)
+    if not 2 <= max_samples <= MAX_SAMPLES_CEILING:
+        raise CycleError(
+            path, "max_samples", f"must be from 2 to {MAX_SAMPLES_CEILING:,}, got {max_samples!r}"
+        )
+    opened = check_regular_file(path, CycleError)
+    size, limit = opened.stat().st_size, max_file_bytes(suffix, max_samples)
+    if size > limit:
+        raise CycleError(
+            path,
+            None,
+            f"the file has {size:,} bytes, more than the {limit:,} a {suffix} cycle of at most "
+            f"{max_samples:,} samples may have; a scenario may raise the limit with max_samples:",
+        )
+    if suffix == ".csv":
+        rows = _csv_rows(path, opened)
+    else:
+        rows = _xlsx_rows(path, opened, sheet, show_content)
+    with contextlib.closing(rows):
+        delimiter, header = next(rows)
+        cols = _columns(header, path, list(ignore_columns), show_content)
+        data, rownums = _parse_rows(
+            rows, cols, path, max_samples, delimiter not in (",", None), show_content
+        )
+    if rownums.size < 2:
+        raise CycleError(path, None, f"a cycle needs at least 2 rows of data, found {rownums.size}")
+    unit = SPEED_COLUMNS[cols.speed]
+    time_s = data[TIME_COLUMN]
+    speed_kmh = SPEED_UNITS_TO_KMH[unit](data[cols.speed])
+    _check_trace(time_s, speed_kmh, path, rows=rownums)
+    grade = None
+    if cols.grade == ELEVATION_COLUMN:
+        grade = grade_from_elevation(time_s, speed_kmh, data[ELEVATION_COLUMN], path, rownums)
+    elif cols.grade is not None:
+        grade = data[cols.grade] * GRADE_COLUMNS[cols.grade]
+        _check_grade(grade, rownums, path, cols.grade)
     meta.setdefault("speed_unit", unit)
     meta.setdefault("input_files", (path,))
-    meta.setdefault("grade_column", grade_col)
+    meta.setdefault("grade_column", cols.grade)
     name = name or path.stem
     if breakpoints:
         if grade is not None and np.any(grade != 0):
             raise CycleError(path, None, "a breakpoint cycle cannot carry a grade column")
         return cycle_from_breakpoints(
-            name, time_s, speed_kmh, step_s=step_s, phases=phases, path=path, **meta
+            name,
+            time_s,
+            speed_kmh,
+            step_s=step_s,
+            phases=phases,
+            path=path,
+            max_samples=max_samples,
+            **meta,
         )
     return make_cycle(name, time_s, speed_kmh, grade, phases=phases, path=path, **meta)
 
