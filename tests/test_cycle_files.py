@@ -76,6 +76,47 @@ def test_ignore_columns_leaves_out_named_columns(write):
     assert c.grade_column is None
 
 
+def test_ignore_columns_from_a_scenario(write):
+    write("log.csv", "time_s,rpm,speed_kmh\n0,800,0\n1,1500,3.6\n")
+    path = write("s.yaml", scenario_yaml(cycles="[{file: log.csv, ignore_columns: [rpm]}]"))
+    assert roadload.load_scenario(path).cycles[0].samples == 2
+
+
+def test_ignoring_a_column_the_file_does_not_have_is_an_error(write):
+    log = write("log.csv", "time_s,rpm,speed_kmh\n0,800,0\n1,1500,3.6\n")
+    path = write("s.yaml", scenario_yaml(cycles="[{file: log.csv, ignore_columns: [rpm, gear]}]"))
+    assert scenario_error(path) == (
+        f"{path}: cycles[0]: {log}: ignore_columns: the file has no column 'gear'; "
+        "it has time_s, rpm, speed_kmh"
+    )
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        (
+            "{name: m, breakpoints: [[0, 0], [1, 1]], ignore_columns: [rpm]}",
+            "'ignore_columns' applies to a cycle file only",
+        ),
+        ("{file: a.csv, ignore_columns: [rpm, rpm]}", "'ignore_columns' names a column twice"),
+        ("{file: a.xlsm, sheet: Trace}", "'sheet' applies to an .xlsx file only"),
+        (
+            "{file: a.csv, max_samples: 1}",
+            "cycles[0].max_samples: input should be greater than or equal to 2 (got 1)",
+        ),
+        (
+            "{file: a.csv, max_samples: 100000000}",
+            "cycles[0].max_samples: input should be less than or equal to 20000000 (got 100000000)",
+        ),
+    ],
+)
+def test_cycle_entry_keys_are_checked(entry, message):
+    with pytest.raises(ScenarioError) as err:
+        roadload.parse_scenario(scenario_yaml(cycles=f"[{entry}]"), "s.yaml")
+    expected = message if message.startswith("cycles[0]") else f"cycles[0]: {message}"
+    assert str(err.value) == f"s.yaml: {expected}"
+
+
 def test_an_empty_unnamed_column_is_allowed_but_not_one_with_values(write):
     # a trailing delimiter, as spreadsheets write it, is an empty column
     ok = write("ok.csv", "time_s,speed_kmh,\n0,0,\n1,1,\n")
@@ -297,6 +338,44 @@ def test_a_workbook_part_that_unpacks_too_large_is_refused(tmp_path, monkeypatch
 # -- the same file name in two folders -----------------------------------------
 
 
+def test_the_same_file_name_in_two_folders_is_two_cycles(write):
+    write("a/route.csv", "time_s,speed_kmh\n0,0\n10,36\n")
+    write("b/route.csv", "time_s,speed_kmh\n0,0\n10,72\n")
+    write("c/other.csv", "time_s,speed_kmh\n0,0\n10,72\n")
+    path = write("s.yaml", scenario_yaml(cycles="[a/route.csv, b/route.csv, c/other.csv]"))
+    s = roadload.load_scenario(path)
+    assert [c.name for c in s.cycles] == ["a/route", "b/route", "other"]
+    assert [c.speed_kmh[-1] for c in s.cycles] == [36, 72, 72]
+
+
+def test_a_deeper_path_tells_apart_when_the_folder_names_match(write):
+    write("x/a/route.csv", "time_s,speed_kmh\n0,0\n10,36\n")
+    write("y/a/route.csv", "time_s,speed_kmh\n0,0\n10,72\n")
+    write("udds.csv", "time_s,speed_kmh\n0,0\n10,72\n")
+    write("t/udds.csv", "time_s,speed_kmh\n0,0\n10,72\n")
+    path = write("s.yaml", scenario_yaml(cycles="[x/a/route.csv, y/a/route.csv, udds, t/udds.csv]"))
+    names = [c.name for c in roadload.load_scenario(path).cycles]
+    assert names == ["x/a/route", "y/a/route", "udds", "t/udds"]
+    path = write("s.yaml", scenario_yaml(cycles="[udds.csv, udds]"))
+    assert [c.name for c in roadload.load_scenario(path).cycles] == ["udds.csv", "udds"]
+
+
+def test_the_same_file_listed_twice_is_still_an_error(write):
+    write("a/route.csv", "time_s,speed_kmh\n0,0\n10,36\n")
+    path = write("s.yaml", scenario_yaml(cycles="[a/route.csv, {file: a/../a/route.csv}]"))
+    assert scenario_error(path) == f"{path}: cycles[1]: cycle 'route' is listed twice"
+
+
+def test_two_different_cycles_given_the_same_name_are_an_error(write):
+    write("a.csv", "time_s,speed_kmh\n0,0\n10,36\n")
+    write("b.csv", "time_s,speed_kmh\n0,0\n10,36\n")
+    path = write("s.yaml", scenario_yaml(cycles="[{file: a.csv, name: r}, {file: b.csv, name: r}]"))
+    assert scenario_error(path) == (
+        f"{path}: cycles[1]: cycle 'r' has the name of cycles[0], a different cycle; "
+        "give them different names with name:"
+    )
+
+
 # -- B. limits -------------------------------------------------------------------
 
 
@@ -307,6 +386,15 @@ def test_a_trace_longer_than_max_samples_is_refused(write):
         "the limit with max_samples: on the cycle (up to 20,000,000)"
     )
     assert cyc.read_cycle_file(path, max_samples=10).samples == 10
+
+
+def test_max_samples_from_a_scenario(write):
+    write("c.csv", "time_s,speed_kmh\n" + "".join(f"{t},0\n" for t in range(10)))
+    path = write("s.yaml", scenario_yaml(cycles="[{file: c.csv, max_samples: 4}]"))
+    assert scenario_error(path).endswith(
+        "c.csv: row 6: more than 4 samples, the most a cycle "
+        "may have; a scenario may raise the limit with max_samples: on the cycle (up to 20,000,000)"
+    )
 
 
 def test_the_default_sample_limit_is_two_million():
@@ -346,6 +434,17 @@ def test_breakpoints_resampled_past_the_limit_are_refused_before_allocating():
 def test_max_samples_raises_the_breakpoint_limit():
     c = cyc.cycle_from_breakpoints("x", [0, 3000], [0, 10], step_s=0.001, max_samples=3_000_001)
     assert c.samples == 3_000_001
+
+
+def test_inline_breakpoints_with_max_samples(write):
+    text = scenario_yaml(
+        cycles="[{name: fine, breakpoints: [[0, 0], [10, 36]], step_s: 0.001, max_samples: 10000}]"
+    )
+    assert str(pytest.raises(ScenarioError, roadload.parse_scenario, text, "s.yaml").value) == (
+        "s.yaml: cycles[0]: step_s: 10 s in steps of 0.001 s is 10,001 samples, more than "
+        "10,000; use a larger step, or raise the limit with max_samples: on the cycle "
+        "(up to 20,000,000)"
+    )
 
 
 @pytest.mark.parametrize(

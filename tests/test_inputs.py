@@ -79,3 +79,78 @@ def test_excerpt_is_short_and_printable():
     long = "x" * 100
     assert excerpt(long) == "x" * 37 + "..."
     assert len(excerpt(long)) == 40
+
+
+def test_a_bad_cell_is_quoted_short_and_sanitised(write):
+    path = write("bad.csv", "time_s,speed_kmh\n0,0\n1,\x1b[2J" + "y" * 500 + "\n")
+    with pytest.raises(CycleError) as err:
+        cyc.read_cycle_file(path)
+    assert str(err.value) == (
+        f"{path}: row 3: column 'speed_kmh': '?[2J{'y' * 33}...' is not a finite number"
+    )
+
+
+# -- files outside the scenario's folder: no content in messages ------------------
+
+
+@pytest.fixture
+def outside(tmp_path):
+    """A scenario folder and a secret-looking file beside (not in) it."""
+    (tmp_path / "scen").mkdir()
+    (tmp_path / "secret.csv").write_text("s3cr3t:x:0:0,/home/s3cr3t:/bin/bash\n1,2\n3,4\n")
+    return tmp_path / "scen"
+
+
+@pytest.mark.parametrize("entry", ["../secret.csv", "{file: ../secret.csv}", "ABSOLUTE"])
+def test_a_file_outside_the_scenarios_folder_is_not_quoted(outside, entry):
+    secret = outside.parent / "secret.csv"
+    entry = entry.replace("ABSOLUTE", str(secret))
+    path = outside / "s.yaml"
+    path.write_text(scenario_yaml(cycles=f"[{entry}]"))
+    with pytest.raises(ScenarioError) as err:
+        roadload.load_scenario(path)
+    message = str(err.value)
+    assert "s3cr3t" not in message and "bash" not in message
+    shown = secret if entry == str(secret) else outside / "../secret.csv"
+    assert message == (
+        f"{path}: cycles[0]: {shown}: "
+        "row 1: column 1 is not a known column (its name is not shown: the file is outside "
+        "the scenario's folder); known columns are time_s, speed_kmh, speed_m_s, speed_mph, "
+        "grade, grade_pct, elevation_m; a column you mean to leave out goes in the cycle's "
+        "ignore_columns"
+    )
+
+
+def test_a_bad_cell_outside_the_scenarios_folder_is_not_quoted(outside):
+    (outside.parent / "data.csv").write_text("time_s,speed_kmh\n0,0\n1,hunter2\n")
+    path = outside / "s.yaml"
+    path.write_text(scenario_yaml(cycles="[../data.csv]"))
+    with pytest.raises(ScenarioError) as err:
+        roadload.load_scenario(path)
+    assert str(err.value) == (
+        f"{path}: cycles[0]: {outside / '../data.csv'}: row 3: column 'speed_kmh': the cell "
+        "(not shown: the file is outside the scenario's folder) is not a finite number"
+    )
+
+
+def test_a_symlink_out_of_the_folder_counts_as_outside(outside):
+    (outside / "inside.csv").symlink_to(outside.parent / "secret.csv")
+    path = outside / "s.yaml"
+    path.write_text(scenario_yaml(cycles="[inside.csv]"))
+    with pytest.raises(ScenarioError) as err:
+        roadload.load_scenario(path)
+    assert "s3cr3t" not in str(err.value)
+    assert "its name is not shown" in str(err.value)
+
+
+def test_a_file_in_the_scenarios_folder_is_quoted(outside):
+    (outside / "log.csv").write_text("time_s,speed_kmh,rpm\n0,0,800\n1,1,900\n")
+    path = outside / "s.yaml"
+    path.write_text(scenario_yaml(cycles="[log.csv]"))
+    with pytest.raises(ScenarioError) as err:
+        roadload.load_scenario(path)
+    assert str(err.value) == (
+        f"{path}: cycles[0]: {outside / 'log.csv'}: row 1: unknown column 'rpm': known columns "
+        "are time_s, speed_kmh, speed_m_s, speed_mph, grade, grade_pct, elevation_m; a column "
+        "you mean to leave out goes in the cycle's ignore_columns"
+    )

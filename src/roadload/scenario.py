@@ -14,8 +14,10 @@ name, the path of the field, the bad value and what is allowed:
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import hashlib
+import itertools
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -36,7 +38,7 @@ from . import cycles as cyc
 from . import equations as eq
 from .errors import InputFileError, ScenarioError
 from .fuels import BUILTIN_FUELS
-from .inputs import check_regular_file
+from .inputs import check_regular_file, is_inside
 from .output import safe_name
 from .problems import StudyFailure
 from .units import KM_PER_MILE, N_PER_LBF, SPEED_UNITS_TO_KMH
@@ -267,6 +269,10 @@ class CycleSpec(_Strict):
     step_s: Positive = 1.0
     phases: list[PhaseSpec] = []
     title: str = ""
+    ignore_columns: list[Annotated[str, Field(min_length=1)]] = []
+    """Columns of the file left out on purpose (any other unknown column is refused)."""
+    max_samples: Annotated[int, Field(ge=2, le=cyc.MAX_SAMPLES_CEILING, strict=True)] | None = None
+    """Most samples of this cycle; None: :data:`roadload.cycles.DEFAULT_MAX_SAMPLES`."""
 
     @model_validator(mode="after")
     def _one_source(self):
@@ -277,7 +283,11 @@ class CycleSpec(_Strict):
             raise ValueError("needs 'file' (a CSV or .xlsx path) or 'breakpoints' [[t_s, v], ...]")
         if inline and not self.name:
             raise ValueError("a cycle given by inline breakpoints needs a 'name'")
-        if self.sheet and not str(self.file or "").lower().endswith((".xlsx", ".xlsm")):
+        if self.ignore_columns and not self.file:
+            raise ValueError("'ignore_columns' applies to a cycle file only")
+        if len(set(self.ignore_columns)) != len(self.ignore_columns):
+            raise ValueError("'ignore_columns' names a column twice")
+        if self.sheet and not str(self.file or "").lower().endswith(".xlsx"):
             raise ValueError("'sheet' applies to an .xlsx file only")
         if "speed_unit" in self.model_fields_set and not inline:
             raise ValueError(
@@ -616,6 +626,10 @@ def _resolve_inheritance(raw_vehicles: list, path: Path | None) -> list:
     return [resolve(i, v, (str(v.get("id")),)) for i, v in enumerate(raw_vehicles)]
 
 
+CYCLE_FILE_SUFFIXES = (".csv", ".xlsx", ".xlsm", ".xls")
+"""Names a cycle entry reads as a file (the reader refuses .xlsm and .xls with a hint)."""
+
+
 def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
     where = f"cycles[{index}]"
     try:
@@ -623,8 +637,9 @@ def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
             if cyc.canonical_name(entry):
                 return cyc.load_builtin(entry)
             candidate = (base / entry) if not Path(entry).is_absolute() else Path(entry)
-            if candidate.suffix.lower() in (".csv", ".xlsx", ".xlsm"):
-                return cyc.read_cycle_file(candidate)  # the reader says if it is missing
+            if candidate.suffix.lower() in CYCLE_FILE_SUFFIXES:
+                # the reader says if it is missing
+                return cyc.read_cycle_file(candidate, show_content=is_inside(candidate, base))
             close = difflib.get_close_matches(
                 entry.lower(), cyc.builtin_names() + list(cyc.aliases()), n=1
             )
@@ -643,27 +658,98 @@ def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
             )
         phases = [cyc.Phase(p.name, p.start_s, p.end_s) for p in entry.phases]
         meta = {"title": entry.title} if entry.title else {}
+        max_samples = entry.max_samples or cyc.DEFAULT_MAX_SAMPLES
         if isinstance(entry.breakpoints, list):
             ts = [b[0] for b in entry.breakpoints]
             vs = SPEED_UNITS_TO_KMH[entry.speed_unit](
                 np.asarray([b[1] for b in entry.breakpoints], dtype=float)
             )
             return cyc.cycle_from_breakpoints(
-                entry.name, ts, vs, step_s=entry.step_s, phases=phases, path=None, **meta
+                entry.name,
+                ts,
+                vs,
+                step_s=entry.step_s,
+                phases=phases,
+                path=None,
+                max_samples=max_samples,
+                **meta,
             )
+        candidate = base / entry.file
         return cyc.read_cycle_file(
-            base / entry.file,
+            candidate,
             name=entry.name,
             phases=phases,
             sheet=entry.sheet,
             breakpoints=bool(entry.breakpoints),
             step_s=entry.step_s,
+            ignore_columns=entry.ignore_columns,
+            max_samples=max_samples,
+            show_content=is_inside(candidate, base),
             **meta,
         )
     except ScenarioError:
         raise
     except InputFileError as exc:
         raise ScenarioError(path, [(where, str(exc))]) from None
+
+
+def _source(entry, cycle: cyc.Cycle):
+    """What a cycle was read from: two entries with the same source are one cycle twice."""
+    if cycle.builtin or cycle.path is None:
+        return ("name", cycle.name)
+    sheet = entry.sheet if isinstance(entry, CycleSpec) else None
+    return ("file", Path(cycle.path).resolve(), sheet)
+
+
+def _path_tail(parts: tuple[str, ...], depth: int, keep_suffix: bool) -> str:
+    """The last ``depth`` parts of a path, joined with '/', the file's suffix kept or not."""
+    tail = list(parts[-depth:])
+    if not keep_suffix:
+        tail[-1] = Path(tail[-1]).stem
+    return "/".join(tail)
+
+
+def _tell_apart(entries: list, loaded: list[cyc.Cycle], base: Path) -> list[cyc.Cycle]:
+    """Files of the same name in different folders: name each by the end of its path.
+
+    A file cycle without a ``name:`` is named by its file's stem (``route`` for
+    ``a/route.csv``). When another cycle has that name too, each such file
+    cycle is named by the shortest end of its path (relative to the scenario's
+    folder, or resolved when outside it), without the suffix, that tells them
+    apart: ``a/route`` and ``b/route``; with the suffix when only that differs
+    (``route.csv``, ``route.xlsx``). The same file listed twice stays one name
+    (and is refused as listed twice).
+    """
+    root = base.resolve()
+    out = list(loaded)
+    groups: dict[str, list[int]] = {}
+    for i, c in enumerate(loaded):
+        groups.setdefault(c.name, []).append(i)
+    for name, idx in groups.items():
+        sources = {i: _source(entries[i], loaded[i]) for i in idx}
+        if len(set(sources.values())) < 2:
+            continue  # one cycle, or one source listed twice
+        movable = [
+            i
+            for i in idx
+            if sources[i][0] == "file"
+            and not (isinstance(entries[i], CycleSpec) and entries[i].name)
+        ]
+        parts = {}
+        for i in movable:
+            full = sources[i][1]
+            parts[i] = full.relative_to(root).parts if full.is_relative_to(root) else full.parts
+        fixed = {output_key(loaded[i].name) for i in idx if i not in movable}
+        taken = {output_key(n) for n in groups if n != name} | fixed
+        deepest = max(map(len, parts.values()), default=0)
+        for keep_suffix, depth in itertools.product((False, True), range(1, deepest + 1)):
+            tails = {i: _path_tail(p, depth, keep_suffix) for i, p in parts.items()}
+            keys = {sources[i]: output_key(t) for i, t in tails.items()}
+            if len(set(keys.values())) == len(keys) and not set(keys.values()) & taken:
+                for i in movable:
+                    out[i] = dataclasses.replace(loaded[i], name=tails[i])
+                break
+    return out
 
 
 def output_key(name: str) -> str:
@@ -705,11 +791,23 @@ def parse_scenario(text: str, path: str | Path | None = None) -> Scenario:
         raise ScenarioError(path, _pydantic_problems(err)) from None
 
     loaded = [_load_cycle(entry, i, base, path) for i, entry in enumerate(spec.cycles)]
+    loaded = _tell_apart(list(spec.cycles), loaded, base)
     problems = []
     names = [c.name for c in loaded]
+    sources = [_source(e, c) for e, c in zip(spec.cycles, loaded, strict=True)]
     for i, n in enumerate(names):
         if n in names[:i]:
-            problems.append((f"cycles[{i}]", f"cycle {n!r} is listed twice"))
+            j = names.index(n)
+            if sources[j] == sources[i]:
+                problems.append((f"cycles[{i}]", f"cycle {n!r} is listed twice"))
+            else:
+                problems.append(
+                    (
+                        f"cycles[{i}]",
+                        f"cycle {n!r} has the name of cycles[{j}], a different cycle; "
+                        "give them different names with name:",
+                    )
+                )
     problems += _name_collisions("vehicles", [v.id for v in spec.vehicles], ".id")
     problems += _name_collisions("cycles", names, "")
     seen_refs: dict[tuple[str, str], int] = {}
