@@ -495,3 +495,63 @@ def test_inline_breakpoints_out_of_range_in_a_scenario():
         "s.yaml: cycles[0]: breakpoint 2: speed 1e+200 km/h is above 500 km/h, the fastest a "
         "cycle may give: is the unit in the speed column's name right?"
     )
+
+
+# -- the fast CSV reader: the same numbers and the same messages -----------------
+
+TRICKY = [
+    "time_s,speed_kmh,grade\n0,0,0\n1,3.5,0.01\n2.5,1e1,-0.02\n",
+    "time_s,speed_kmh\r\n0,0\r\n1, 2.5 \r\n",
+    "\ufefftime_s,speed_kmh\n0,0\n1,2\n",
+    'time_s,speed_kmh\n0,0\n1,"2.5"\n',
+    "time_s,speed_kmh\n0,0\n\n1,2\n",
+    "time_s,speed_kmh\n0,0\n   \n1,2\n",
+    "time_s,speed_kmh\n0,0\n,\n1,2\n",
+    "time_s,speed_kmh\n0,0\n1,2",
+    "time_s,speed_kmh\n0,0\n1,1_0\n",
+    "time_s,speed_kmh\n0,0\n1,inf\n",
+    "time_s,speed_kmh\n0,0\n1,1e400\n",
+    "time_s,speed_kmh\n0,0\n1,\n",
+    "time_s,speed_kmh\n0,0\n1\n",
+    "time_s,speed_kmh\n0,0\n1,2,\n",
+    "time_s,speed_kmh\n0,0\n1,2,3\n",
+    "time_s,speed_kmh,\n0,0,\n1,2,\n",
+    "time_s,speed_kmh,rpm\n0,0,800\n1,2,idle\n",
+    "time_s,speed_kmh,rpm\n0,0,800\n1,2,nan\n",
+    'time_s,speed_kmh,rpm\n0,0,"8\n00"\n1,2,3\n',
+    "time_s,speed_kmh\n0,0\n2,5\n2,6\n",
+    "time_s,speed_kmh\n0,0\n1,-3\n",
+    "time_s;speed_kmh;grade\n0;0;0\n1,5;10,5;0,01\n",
+    "time_s;speed_kmh\n0;0\n1;2.5\n",
+    "time_s\tspeed_kmh\n0\t0\n1\t2\n",
+    "time_s,speed_kmh\n0,0\n1,\x002\n",
+    "time_s,speed_kmh,elevation_m\n0,0,1\n10,36,2\n20,0,2.05\n",
+    "time_s,speed_kmh\n" + "".join(f"{t},{t % 7}\n" for t in range(30)),
+]
+
+
+def outcome(path, **kw):
+    try:
+        c = cyc.read_cycle_file(
+            path, ignore_columns=["rpm"] if "rpm" in path.read_text() else (), **kw
+        )
+    except CycleError as exc:
+        return str(exc)
+    return [c.time_s.tolist(), c.speed_kmh.tolist(), c.grade.tolist(), c.grade_column]
+
+
+@pytest.mark.parametrize("text", TRICKY)
+def test_the_fast_csv_reader_reads_what_the_cell_by_cell_reader_reads(write, monkeypatch, text):
+    path = write("c.csv", text)
+    fast = outcome(path, max_samples=20)
+    monkeypatch.setattr(cyc, "FAST_CSV", False)
+    assert fast == outcome(path, max_samples=20)
+
+
+def test_a_plain_csv_takes_the_fast_path(write, monkeypatch):
+    def slow(*args, **kw):
+        raise AssertionError("read cell by cell")
+
+    monkeypatch.setattr(cyc, "_parse_rows", slow)
+    path = write("c.csv", "time_s,speed_kmh,grade\n0,0,0\n1,3.6,0.01\n")
+    assert cyc.read_cycle_file(path).speed_kmh.tolist() == [0, 3.6]

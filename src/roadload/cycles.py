@@ -14,6 +14,7 @@ import csv
 import difflib
 import itertools
 import math
+import warnings
 import zipfile
 from array import array
 from collections.abc import Iterable, Sequence
@@ -669,6 +670,77 @@ def read_csv_rows(path: Path):
     return header, list(rows)
 
 
+FAST_CSV = True
+"""Read plain numeric CSV files with numpy (:func:`_fast_csv`); False: always cell by cell."""
+FAST_CSV_MAX_CELLS = 16_000_000
+"""Most cells (rows times columns, ignored ones too) the fast reader holds at once (128 MB)."""
+
+
+def _scan_lines(opened: Path) -> tuple[int, int] | None:
+    """Lines of a file and its longest line [bytes]; None if it holds a NUL byte."""
+    newlines, longest, last, pos, last_byte = 0, 0, -1, 0, 10
+    with opened.open("rb") as fh:
+        while chunk := fh.read(1 << 24):
+            a = np.frombuffer(chunk, dtype=np.uint8)
+            if not a.all():
+                return None
+            nl = np.flatnonzero(a == 10) + pos
+            if nl.size:
+                longest = max(longest, int(np.diff(nl, prepend=last).max()))
+                last = int(nl[-1])
+            newlines += nl.size
+            pos += len(chunk)
+            last_byte = chunk[-1]
+    longest = max(longest, pos - 1 - last)
+    return newlines + (last_byte != 10), longest
+
+
+def _fast_csv(opened: Path, delimiter: str, cols: _Columns, max_samples: int):
+    """The used columns and row numbers of a plain numeric CSV file, read by numpy; or None.
+
+    A fast path only: it accepts a file only when the cell-by-cell reader
+    (:func:`_parse_rows`) would read the same numbers from it, and otherwise
+    returns None so that reader runs and reports the exact row and cell.
+    "Plain" is: one record per line, no blank lines (then the data row k is
+    line k + 2), every row as wide as the header, every cell a number
+    (ignored columns too) with a dot as the decimal mark, no unnamed column,
+    no line longer than the csv module's field limit, at most
+    ``max_samples`` rows and :data:`FAST_CSV_MAX_CELLS` cells. numpy's
+    parser rounds as ``float()`` does.
+    """
+    if not FAST_CSV or cols.unnamed:
+        return None
+    scan = _scan_lines(opened)
+    if scan is None or scan[1] > csv.field_size_limit():
+        return None
+    rows = scan[0] - 1
+    if not 0 < rows <= max_samples or rows * cols.width > FAST_CSV_MAX_CELLS:
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # e.g. a blank line: the slow path reads it
+            table = np.loadtxt(
+                opened,
+                delimiter=delimiter,
+                skiprows=1,
+                max_rows=rows,
+                dtype=float,
+                comments=None,
+                quotechar='"',
+                encoding="utf-8-sig",
+                ndmin=2,
+            )
+    except (ValueError, UnicodeDecodeError, OSError, Warning):
+        return None
+    if table.shape != (rows, cols.width):
+        return None  # blank lines skipped, or a record over several lines
+    data = {n: np.ascontiguousarray(table[:, j]) for n, j in cols.index.items()}
+    del table
+    if not all(np.isfinite(a).all() for a in data.values()):
+        return None
+    return data, np.arange(2, rows + 2)
+
+
 def _check_xlsx_archive(path: Path, opened: Path) -> None:
     """An .xlsx file is a zip archive whose parts openpyxl reads whole stay small."""
     if not zipfile.is_zipfile(opened):
@@ -788,9 +860,13 @@ def read_cycle_file(
     with contextlib.closing(rows):
         delimiter, header = next(rows)
         cols = _columns(header, path, list(ignore_columns), show_content)
-        data, rownums = _parse_rows(
-            rows, cols, path, max_samples, delimiter not in (",", None), show_content
-        )
+        fast = _fast_csv(opened, delimiter, cols, max_samples) if suffix == ".csv" else None
+        if fast is not None:
+            data, rownums = fast
+        else:
+            data, rownums = _parse_rows(
+                rows, cols, path, max_samples, delimiter not in (",", None), show_content
+            )
     if rownums.size < 2:
         raise CycleError(path, None, f"a cycle needs at least 2 rows of data, found {rownums.size}")
     unit = SPEED_COLUMNS[cols.speed]
