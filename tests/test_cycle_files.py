@@ -555,3 +555,12 @@ def test_a_plain_csv_takes_the_fast_path(write, monkeypatch):
     monkeypatch.setattr(cyc, "_parse_rows", slow)
     path = write("c.csv", "time_s,speed_kmh,grade\n0,0,0\n1,3.6,0.01\n")
     assert cyc.read_cycle_file(path).speed_kmh.tolist() == [0, 3.6]
+
+
+def test_a_long_header_is_listed_short(write):
+    names = [f"c{k}" for k in range(12)]
+    path = write("wide.csv", ",".join(["time_s", "speed_kmh", *names]) + "\n0,0" + ",0" * 12 + "\n")
+    assert error_of(path, ignore_columns=["gear"]) == (
+        f"{path}: ignore_columns: the file has no column 'gear'; it has time_s, speed_kmh, "
+        "c0, c1, c2, c3, c4, c5, ... (14 in all)"
+    )

@@ -369,6 +369,10 @@ class _Columns:
     width: int
 
 
+SHOWN_COLUMNS = 8
+"""Most of a file's column names an error lists."""
+
+
 def _columns(header: Sequence, path: Path, ignore: Sequence[str], show: bool) -> _Columns:
     """Check a header: every column used, listed in ``ignore``, or refused."""
     names = ["" if h is None else str(h) for h in header]
@@ -381,7 +385,12 @@ def _columns(header: Sequence, path: Path, ignore: Sequence[str], show: bool) ->
         raise CycleError(path, "row 1", f"column {name(twice[0])} appears more than once")
     missing = [c for c in ignore if c not in names]
     if missing:
-        has = ", ".join(n for n in names if n) if show else f"{len(names)} columns ({_OUTSIDE})"
+        if show:
+            shown = [excerpt(n) for n in names if n]
+            has = ", ".join(shown[:SHOWN_COLUMNS])
+            has += f", ... ({len(shown)} in all)" if len(shown) > SHOWN_COLUMNS else ""
+        else:
+            has = f"{len(names)} columns ({_OUTSIDE})"
         raise CycleError(
             path, "ignore_columns", f"the file has no column {missing[0]!r}; it has {has}"
         )
@@ -741,7 +750,7 @@ def _fast_csv(opened: Path, delimiter: str, cols: _Columns, max_samples: int):
     return data, np.arange(2, rows + 2)
 
 
-def _check_xlsx_archive(path: Path, opened: Path) -> None:
+def _check_xlsx_archive(path: Path, opened: Path, show: bool = True) -> None:
     """An .xlsx file is a zip archive whose parts openpyxl reads whole stay small."""
     if not zipfile.is_zipfile(opened):
         raise CycleError(
@@ -755,10 +764,11 @@ def _check_xlsx_archive(path: Path, opened: Path) -> None:
                 if not info.filename.startswith("xl/worksheets/") and (
                     info.file_size > MAX_XLSX_PART_BYTES
                 ):
+                    part = quoted(info.filename) if show else f"(its name {_OUTSIDE})"
                     raise CycleError(
                         path,
                         None,
-                        f"the workbook part {excerpt(info.filename)!r} unpacks to "
+                        f"the workbook part {part} unpacks to "
                         f"{info.file_size:,} bytes, more than the {MAX_XLSX_PART_BYTES:,} "
                         "allowed for a part other than a sheet",
                     )
@@ -770,7 +780,7 @@ def _xlsx_rows(path: Path, opened: Path, sheet: str | None, show: bool):
     """Yield (row number, cells) of a sheet's header and non-blank rows, streaming."""
     import openpyxl  # imported here: only .xlsx cycles need it
 
-    _check_xlsx_archive(path, opened)
+    _check_xlsx_archive(path, opened, show)
     try:
         wb = openpyxl.load_workbook(opened, read_only=True, data_only=True)
     except Exception as exc:  # openpyxl raises many kinds for a bad file
