@@ -169,8 +169,8 @@ def cycle_facts(time_s: np.ndarray, speed_kmh: np.ndarray, grade: np.ndarray) ->
         duration_s=float(t[-1] - t[0]),
         distance_km=dist_m / 1000.0,
         top_speed_kmh=float(np.max(speed_kmh)),
-        max_accel_m_s2=max(float(np.max(accel)), 0.0) if accel.size else 0.0,
-        max_decel_m_s2=max(float(-np.min(accel)), 0.0) if accel.size else 0.0,
+        max_accel_m_s2=max(0.0, float(np.max(accel))) if accel.size else 0.0,
+        max_decel_m_s2=max(0.0, float(-np.min(accel))) if accel.size else 0.0,
         grade_min=float(np.min(p)) if p.size else 0.0,
         grade_max=float(np.max(p)) if p.size else 0.0,
     )
