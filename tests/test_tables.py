@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+import pandas as pd
 import pytest
 
 import roadload
 from _problem_scenario import STALE, problem_result
 from conftest import SCENARIOS
-from roadload.exporters.tables import write_tables
+from roadload.exporters.tables import csv_text, write_tables
 from roadload.report import report_context
 
 ORIGINAL_KEYS = ["scenario", "title", "tool", "built", "inputs", "summary", "phases"]
@@ -73,3 +75,50 @@ def test_summary_json_of_a_clean_run_has_empty_lists(tmp_path):
     assert wltc["distance_km"] == pytest.approx(23.266, abs=1e-3)
     assert hill["file"] == "cycles/hill_commute.csv" and hill["grade_column"] == "grade_pct"
     assert (hill["grade_min"], hill["grade_max"]) == (pytest.approx(-0.02), pytest.approx(0.04))
+
+
+# -- the fast CSV writer is pandas' to the byte -------------------------------
+
+
+def _awkward_frame(seed: int, rows: int = 300) -> pd.DataFrame:
+    rng = np.random.default_rng(seed)
+    floats = np.concatenate(
+        [
+            rng.normal(0, 1, rows // 3) * 10.0 ** rng.integers(-320, 300, rows // 3),
+            rng.random(rows // 3),
+            np.array(
+                [0.0, -0.0, np.nan, 1e16, 1e-5, 123456789012345.0, 5e-324, 1.7976931348623157e308]
+            ),
+        ]
+    )
+    floats = np.resize(floats, rows)
+    texts = np.array(["a", "b,c", 'say "hi"', "two\nlines", "", "ünï", None], dtype=object)
+    return pd.DataFrame(
+        {
+            "time_s": np.arange(rows, dtype=float) / 3.0,
+            "value": floats,
+            "count": rng.integers(-(10**12), 10**12, rows),
+            "label": np.resize(texts, rows),
+            "phase": pd.Categorical(np.resize(["low", "mid", "high"], rows)),
+            'odd,"name"': rng.random(rows),
+        }
+    )
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_csv_text_is_byte_identical_to_pandas(seed):
+    df = _awkward_frame(seed)
+    assert csv_text(df) == df.to_csv(index=False, lineterminator="\n")
+    # and for the shapes pandas quotes differently: one column, no rows
+    with_cr = df.assign(label="x\r")  # quoted or not by Python version: left to pandas
+    for part in (df[["value"]], df.iloc[:0], df.iloc[:1], with_cr):
+        assert csv_text(part) == part.to_csv(index=False, lineterminator="\n")
+
+
+def test_csv_text_of_every_shipped_table_is_pandas_to_the_byte():
+    for path in sorted(SCENARIOS.glob("*.yaml")):
+        result = roadload.run_scenario(roadload.load_scenario(path))
+        frames = [*result.tables.values(), result.summary, result.phases]
+        frames += [s.table for s in result.studies]
+        for df in frames:
+            assert csv_text(df) == df.to_csv(index=False, lineterminator="\n"), path

@@ -13,10 +13,54 @@ from ..run import ScenarioResult
 from .notes import cycle_record
 
 
-def csv_text(df: pd.DataFrame) -> str:
-    """A table as written to CSV (exporters that embed CSV use this too)."""
-    # repr-precision floats (round-trip exact), empty cells for missing values
+def _pandas_csv(df: pd.DataFrame) -> str:
     return df.to_csv(index=False, lineterminator="\n")
+
+
+def _quoted(text: str) -> str:
+    """A cell as the csv module's QUOTE_MINIMAL writes it with a "\\n" line end."""
+    if any(c in text for c in ',"\n'):
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def _cells(column: pd.Series) -> list[str] | None:
+    """A column's cells as ``DataFrame.to_csv`` writes them, or None for a dtype not handled."""
+    kind = column.dtype.kind
+    if kind == "f":
+        # numpy's and Python's shortest round-trip forms agree; NaN is an empty cell
+        return ["" if v != v else repr(v) for v in column.to_numpy().tolist()]
+    if kind in "iu":
+        return [repr(v) for v in column.to_numpy().tolist()]
+    if kind == "O" or isinstance(column.dtype, pd.CategoricalDtype):
+        values = column.astype(object).tolist()
+        if not all(v is None or v != v or (isinstance(v, str) and "\r" not in v) for v in values):
+            return None  # a carriage return is quoted or not by Python version: pandas decides
+        return ["" if v is None or v != v else _quoted(v) for v in values]
+    return None
+
+
+def csv_text(df: pd.DataFrame) -> str:
+    """A table as written to CSV (exporters that embed CSV use this too).
+
+    Byte for byte what ``df.to_csv(index=False, lineterminator="\\n")`` writes
+    (repr-precision floats, round-trip exact; empty cells for missing values),
+    about twice as fast: pandas converts every float through ``astype(str)``,
+    which is most of the time of writing a per-interval table. A column of any
+    other dtype (or a table of one column, where the csv module quotes an empty
+    cell) is left to pandas.
+    """
+    if len(df.columns) < 2 or not df.columns.is_unique:
+        return _pandas_csv(df)
+    columns = []
+    for name in df.columns:
+        cells = _cells(df[name])
+        if cells is None or not isinstance(name, str):
+            return _pandas_csv(df)
+        columns.append(cells)
+    lines = [",".join(_quoted(n) for n in df.columns)]
+    lines += [",".join(row) for row in zip(*columns, strict=True)]
+    return "\n".join(lines) + "\n"
 
 
 def _clean(value):
