@@ -209,3 +209,24 @@ def test_breakpoints_define_a_modal_cycle():
 def test_phases_must_cover_the_cycle():
     with pytest.raises(CycleError, match="phases must cover the cycle from 0 s to 10 s"):
         cyc.make_cycle("x", [0, 10], [0, 0], phases=[cyc.Phase("a", 0, 5)])
+
+
+def test_a_cycle_file_is_read_once_while_it_is_unchanged(tmp_path, monkeypatch):
+    cyc.clear_cycle_cache()
+    path = tmp_path / "route.csv"
+    path.write_text("time_s,speed_kmh\n0,0\n10,36\n20,0\n")
+    reads = []
+    real = cyc._read_cycle_file
+    monkeypatch.setattr(cyc, "_read_cycle_file", lambda *a, **k: reads.append(1) or real(*a, **k))
+    first = cyc.read_cycle_file(path)
+    assert cyc.read_cycle_file(path) is first  # immutable, so shared
+    assert len(reads) == 1
+    assert cyc.read_cycle_file(path, name="other").name == "other"  # other arguments: read
+    assert len(reads) == 2
+    path.write_text("time_s,speed_kmh\n0,0\n10,72\n20,0\n")  # same size, same second
+    assert cyc.read_cycle_file(path).speed_kmh.max() == 72
+    path.write_text("time_s,speed_kmh\n0,0\n")
+    for _ in range(2):  # errors are never cached
+        with pytest.raises(CycleError):
+            cyc.read_cycle_file(path)
+    assert len(reads) == 5

@@ -12,11 +12,15 @@ from __future__ import annotations
 import contextlib
 import csv
 import difflib
+import hashlib
 import itertools
 import math
+import os
+import stat
 import warnings
 import zipfile
 from array import array
+from collections import OrderedDict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cache, lru_cache
@@ -813,7 +817,77 @@ def _xlsx_rows(path: Path, opened: Path, sheet: str | None, show: bool):
         wb.close()
 
 
+CACHE_SAMPLES = 4_000_000
+"""Samples the cycle-file cache keeps at most (about 100 MB): a batch of scenarios that
+name the same file reads it once."""
+CACHE_FILE_BYTES = 64 * 2**20
+"""Files larger than this are not cached (hashing them would cost a read of their own)."""
+_CACHE: OrderedDict[tuple, Cycle] = OrderedDict()
+
+
+def _cache_key(path: Path, args: tuple, meta: dict) -> tuple | None:
+    """What a cycle read from a file depends on: the arguments and the file's content.
+
+    The content is identified by a BLAKE2 digest (a fraction of parsing's cost), so
+    a file edited between two scenarios of a batch is read again however quickly it
+    was edited. None: not cacheable (not a regular file, or unhashable arguments).
+    """
+    try:
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode) or st.st_size > CACHE_FILE_BYTES:
+            return None  # the reader refuses it, or reads it once: no digest of a huge file
+        digest = hashlib.blake2b()
+        with open(path, "rb") as fh:
+            for chunk in iter(lambda: fh.read(1 << 20), b""):
+                digest.update(chunk)
+        key = (str(path), st.st_size, digest.hexdigest(), args, tuple(sorted(meta.items())))
+        hash(key)
+    except (OSError, TypeError):
+        return None
+    return key
+
+
+def clear_cycle_cache() -> None:
+    """Forget every cycle read from a file (the next read goes to the file again)."""
+    _CACHE.clear()
+
+
 def read_cycle_file(
+    path: str | Path,
+    name: str | None = None,
+    phases: Sequence[Phase] = (),
+    sheet: str | None = None,
+    breakpoints: bool = False,
+    step_s: float = 1.0,
+    ignore_columns: Sequence[str] = (),
+    max_samples: int = DEFAULT_MAX_SAMPLES,
+    show_content: bool = True,
+    **meta,
+) -> Cycle:
+    """Read a user cycle from a CSV file or an .xlsx sheet (see :func:`_read_cycle_file`).
+
+    A file read before with the same arguments, and unchanged since, is not read
+    again: the :class:`Cycle` is immutable, so scenarios may share it. Errors are
+    never cached.
+    """
+    args = (name, tuple(phases), sheet, breakpoints, step_s, tuple(ignore_columns))
+    args += (max_samples, show_content)
+    key = _cache_key(Path(path), args, meta)
+    if key is not None and key in _CACHE:
+        _CACHE.move_to_end(key)
+        return _CACHE[key]
+    cycle = _read_cycle_file(
+        path, name, phases, sheet, breakpoints, step_s, ignore_columns, max_samples,
+        show_content, **meta,
+    )  # fmt: skip
+    if key is not None and cycle.samples <= CACHE_SAMPLES:
+        _CACHE[key] = cycle
+        while sum(c.samples for c in _CACHE.values()) > CACHE_SAMPLES:
+            _CACHE.popitem(last=False)
+    return cycle
+
+
+def _read_cycle_file(
     path: str | Path,
     name: str | None = None,
     phases: Sequence[Phase] = (),
