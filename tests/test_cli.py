@@ -70,7 +70,7 @@ def test_a_bad_scenario_is_reported_and_the_others_still_run(tmp_path, write):
     result = run(bad, good, "--out", tmp_path / "out", "--format", "csv")
     assert result.exit_code == 1
     assert result.stderr == (
-        f"error: {bad}: vehicles[0].mass_kg: input should be greater than 0 (got -1)\n"
+        f"error: {bad}: vehicles[0].mass_kg: input should be greater than or equal to 1 (got -1)\n"
         "1 of 2 scenario(s) failed\n"
     )
     assert (tmp_path / "out" / "test" / "summary.csv").is_file()

@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 import roadload
 from conftest import SCENARIOS, scenario_yaml
 from roadload.errors import ScenarioError
+from roadload.fuels import BUILTIN_FUELS
+from roadload.scenario import LIMITS
+from roadload.studies import FIELDS
 
 
 def error_of(text: str) -> str:
@@ -46,7 +51,7 @@ def vehicle_with(old: str, new: str) -> str:
         ),
         (
             vehicle_with("mass_kg: 1200", "mass_kg: 0"),
-            "s.yaml: vehicles[0].mass_kg: input should be greater than 0 (got 0)",
+            "s.yaml: vehicles[0].mass_kg: input should be greater than or equal to 1 (got 0)",
         ),
         (
             vehicle_with("engine_efficiency: 0.24", "engine_efficiency: 1.5"),
@@ -226,3 +231,147 @@ def test_shipped_own_scenario_shows_grade_user_cycle_and_inheritance():
     user = [c for c in s.cycles if not c.builtin]
     assert user and any(abs(c.grade).max() > 0 for c in user)
     assert "inherits" in s.text
+
+
+# -- the range of every numeric input ---------------------------------------
+
+TABLE1 = {
+    "id": "ref-1200",
+    "mass_kg": 1200,
+    "drag_coefficient": 0.30,
+    "frontal_area_m2": 2.0,
+    "engine_efficiency": 0.24,
+    "driveline_efficiency": 0.92,
+    "recovery_efficiency": 0.65,
+    "fuel": "E10",
+}
+ROAD_LOAD_SI = {"f0_n": 120.0, "f1_n_per_kmh": 0.6, "f2_n_per_kmh2": 0.03}
+ROAD_LOAD_US = {"f0_lbf": 27.0, "f1_lbf_per_mph": 0.2, "f2_lbf_per_mph2": 0.02}
+MODEL_OF = {
+    "f_r": ("rolling_resistance", "constant"),
+    "mu_s": ("rolling_resistance", "static_kinetic"),
+    "mu_k": ("rolling_resistance", "static_kinetic"),
+    "reference_speed_kmh": ("rotating_masses", "speed_based"),
+    "overall_ratio": ("rotating_masses", "gear_ratio"),
+    "gamma": ("rotating_masses", "constant"),
+}
+
+
+def scenario_with(path: str, value) -> tuple[dict, str]:
+    """A valid scenario mapping with one field (a path of LIMITS) set, and where it sits."""
+    vehicle = dict(TABLE1)
+    doc = {"scenario": "t", "cycles": ["nedc"], "vehicles": [vehicle]}
+    head, _, leaf = path.rpartition(".")
+    if head == "":
+        vehicle[leaf] = value
+        return doc, f"vehicles[0].{leaf}"
+    if head == "fuel":
+        vehicle["fuel"] = {"density_kg_m3": 754, "gcv_mj_kg": 46.4, leaf: value}
+        return doc, f"vehicles[0].fuel.{leaf}"
+    if head in ("rolling_resistance", "rotating_masses"):
+        defaults = {"f_r": 0.01, "overall_ratio": 12, "gamma": 1.1}
+        model = MODEL_OF[leaf][1]
+        vehicle[head] = {"model": model, **({leaf: defaults[leaf]} if leaf in defaults else {})}
+        vehicle[head][leaf] = value
+        return doc, f"vehicles[0].{head}.{leaf}"
+    if head == "road_load":
+        for k in ("drag_coefficient", "frontal_area_m2"):
+            del vehicle[k]
+        vehicle["road_load"] = {**(ROAD_LOAD_SI if leaf in ROAD_LOAD_SI else ROAD_LOAD_US)}
+        vehicle["road_load"][leaf] = value
+        return doc, f"vehicles[0].road_load.{leaf}"
+    if head == "constants":
+        doc["constants"] = {leaf: value}
+        return doc, f"constants.{leaf}"
+    if head == "references":
+        doc["references"] = [{"vehicle": "ref-1200", "cycle": "nedc", leaf: value}]
+        return doc, f"references[0].{leaf}"
+    raise AssertionError(path)  # a study's field: see test_studies
+
+
+SCHEMA_LIMITS = [p for p in LIMITS if not p.startswith("compare.")]
+
+
+def outside(limit, side: str) -> float:
+    """The nearest value beyond a bound (the bound itself where it is excluded)."""
+    bound = limit.low if side == "low" else limit.high
+    inclusive = limit.low_inclusive if side == "low" else limit.high_inclusive
+    if not inclusive:
+        return float(bound)
+    return math.nextafter(float(bound), -math.inf if side == "low" else math.inf)
+
+
+@pytest.mark.parametrize("path", SCHEMA_LIMITS)
+@pytest.mark.parametrize("side", ["low", "high"])
+def test_every_limit_is_enforced_with_the_bound_in_the_message(path, side):
+    limit = LIMITS[path]
+    value = outside(limit, side)
+    doc, where = scenario_with(path, value)
+    with pytest.raises(ScenarioError) as err:
+        roadload.parse_scenario(doc)
+    if side == "low":
+        relation = "greater than or equal to" if limit.low_inclusive else "greater than"
+    else:
+        relation = "less than or equal to" if limit.high_inclusive else "less than"
+    bound = limit.low if side == "low" else limit.high
+    assert (
+        str(err.value) == f"<scenario>: {where}: input should be {relation} {bound} (got {value!r})"
+    )
+
+
+@pytest.mark.parametrize("path", SCHEMA_LIMITS)
+def test_every_included_bound_is_accepted(path):
+    limit = LIMITS[path]
+    for bound, included in ((limit.low, limit.low_inclusive), (limit.high, limit.high_inclusive)):
+        if included:
+            doc, _ = scenario_with(path, bound)
+            roadload.parse_scenario(doc)  # does not raise
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "message"),
+    [
+        # these ran into OverflowError / ZeroDivisionError / NaN axis limits before
+        ("constants.g_m_s2", 1e308, "constants.g_m_s2: input should be less than or equal to 100"),
+        (
+            "fuel.density_kg_m3",
+            1e-300,
+            "vehicles[0].fuel.density_kg_m3: input should be greater than or equal to 10",
+        ),
+        (
+            "rotating_masses.overall_ratio",
+            1e200,
+            "vehicles[0].rotating_masses.overall_ratio: input should be less than or equal to 100",
+        ),
+        (
+            "engine_efficiency",
+            5e-324,
+            "vehicles[0].engine_efficiency: input should be greater than or equal to 0.01",
+        ),
+    ],
+)
+def test_values_that_overflowed_are_refused(path, value, message):
+    doc, _ = scenario_with(path, value)
+    with pytest.raises(ScenarioError) as err:
+        roadload.parse_scenario(doc)
+    assert str(err.value) == f"<scenario>: {message} (got {value!r})"
+
+
+def test_field_limits_cover_every_field_a_study_varies():
+    limits = roadload.field_limits()
+    assert set(FIELDS) <= set(limits)
+    assert limits["mass_kg"] == (1, 1_000_000, "kg")
+    assert limits["constants.g_m_s2"] == (0.1, 100, "m/s2")
+    assert limits["fuel.density_kg_m3"] == (10, 2000, "kg/m3")
+    for path, (low, high, unit) in limits.items():
+        assert low < high and unit and LIMITS[path].reason, path
+
+
+def test_the_papers_values_and_the_builtin_fuels_lie_within_the_limits():
+    # the defaults are validated too: a default outside its range would fail here
+    v = roadload.parse_scenario(scenario_yaml()).vehicles[0]
+    assert v.rotating_masses.reference_speed_kmh == 20
+    for name in BUILTIN_FUELS:
+        doc, _ = scenario_with("mass_kg", 1200)
+        doc["vehicles"][0]["fuel"] = name
+        roadload.parse_scenario(doc)

@@ -208,7 +208,7 @@ def test_invalid_study_specs_are_reported_one_by_one():
     assert result.errors == [
         "s.yaml: studies[0] (empty): values: empty range: 'to' (1200) is below 'from' (1800)",
         "s.yaml: studies[1] (neg): field 'mass_kg': value -5 is not allowed: input should be "
-        "greater than 0 (got -5.0)",
+        "greater than or equal to 1 (got -5.0)",
         "s.yaml: studies[2] (odd): kind: unknown study kind 'wobble'; allowed: sweep, models, "
         "solve, compare",
     ]

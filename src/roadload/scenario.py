@@ -14,13 +14,17 @@ name, the path of the field, the bad value and what is allowed:
 
 from __future__ import annotations
 
+import datetime
 import difflib
 import hashlib
-from collections.abc import Sequence
+import numbers
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
+import yaml
 from pydantic import (
     BaseModel,
     ConfigDict,
@@ -42,9 +46,7 @@ from .units import KM_PER_MILE, N_PER_LBF, SPEED_UNITS_TO_KMH
 from .yamlio import load_yaml_file, load_yaml_text
 
 # strict: a YAML `true` or "1200" is not a number here (ints are accepted)
-Efficiency = Annotated[float, Field(gt=0, le=1, strict=True)]
 Positive = Annotated[float, Field(gt=0, strict=True)]
-NonNegative = Annotated[float, Field(ge=0, strict=True)]
 Id = Annotated[str, Field(min_length=1, max_length=80)]
 
 
@@ -71,6 +73,117 @@ class _Strict(BaseModel):
         return data
 
 
+# -- the range of every numeric input -----------------------------------------
+
+
+@dataclass(frozen=True)
+class Limit:
+    """The physically meaningful range of one numeric input, and why it is that."""
+
+    low: float
+    high: float
+    unit: str
+    reason: str
+    low_inclusive: bool = True
+    high_inclusive: bool = True
+
+    def field(self, **extra) -> Any:
+        """The pydantic ``Field`` that enforces this range (strict: no bools, no strings)."""
+        bounds = {
+            ("ge" if self.low_inclusive else "gt"): self.low,
+            ("le" if self.high_inclusive else "lt"): self.high,
+        }
+        return Field(strict=True, **bounds, **extra)
+
+
+_GAMMA_POLE_KMH = eq.GAMMA_SPEED_B_KMH / eq.GAMMA_SPEED_A  # Eq. (8) diverges at 5.118 km/h
+
+LIMITS: dict[str, Limit] = {
+    "mass_kg": Limit(1, 1_000_000, "kg", "a 1 kg model car to a 1000 t road train"),
+    "drag_coefficient": Limit(
+        0, 5, "-", "a flat plate is about 2; beyond 5 is a typo", low_inclusive=False
+    ),
+    "frontal_area_m2": Limit(
+        0, 100, "m2", "a large truck is about 10 m2; beyond 100 is a typo", low_inclusive=False
+    ),
+    "engine_efficiency": Limit(
+        0.01, 1, "-", "a fraction; below 1 % Eq. (15)'s divisor nears 0 (a percentage typed?)"
+    ),
+    "driveline_efficiency": Limit(
+        0.01, 1, "-", "a fraction; below 1 % Eq. (15)'s divisor nears 0 (a percentage typed?)"
+    ),
+    "recovery_efficiency": Limit(
+        0, 1, "-", "a fraction; it only scales the saving of Eq. (20)", low_inclusive=False
+    ),
+    "fuel.density_kg_m3": Limit(
+        10, 2000, "kg/m3", "compressed hydrogen (~40 kg/m3) to beyond any liquid fuel"
+    ),
+    "fuel.gcv_mj_kg": Limit(1, 150, "MJ/kg", "wood (~15) to hydrogen (~142)"),
+    "rolling_resistance.f_r": Limit(
+        0, 1, "-", "f_r of 1 or more is dragging, not rolling", high_inclusive=False
+    ),
+    "rolling_resistance.mu_s": Limit(
+        0, 1, "-", "as f_r: 1 or more is dragging, not rolling", high_inclusive=False
+    ),
+    "rolling_resistance.mu_k": Limit(
+        0, 0.01, "s/m", "0.01 s/m adds 0.28 to f_r at 100 km/h (the paper: 8.8e-5)"
+    ),
+    "rotating_masses.reference_speed_kmh": Limit(
+        _GAMMA_POLE_KMH,
+        300,
+        "km/h",
+        "Eq. (8) diverges at 5.22/1.02 km/h; above 300 km/h gamma is constant on any cycle",
+        low_inclusive=False,
+    ),
+    "rotating_masses.overall_ratio": Limit(
+        0, 100, "-", "Table 2 reaches 72; Eq. (7) gives gamma 26 at 100", low_inclusive=False
+    ),
+    "rotating_masses.gamma": Limit(1, 30, "-", "at least 1 (Eq. 1); Eq. (7) at ratio 100 is 26"),
+    "road_load.f0_n": Limit(0, 1_000_000, "N", "a car is about 100 N, a 1000 t train 1e5 N"),
+    "road_load.f1_n_per_kmh": Limit(
+        -10_000, 10_000, "N/(km/h)", "coast-down fits may give a small negative f1"
+    ),
+    "road_load.f2_n_per_kmh2": Limit(0, 100, "N/(km/h)2", "a car is about 0.03, a truck 0.5"),
+    "road_load.f0_lbf": Limit(0, 200_000, "lbf", "as f0_n (200,000 lbf = 0.89 MN)"),
+    "road_load.f1_lbf_per_mph": Limit(
+        -3_000, 3_000, "lbf/mph", "as f1_n_per_kmh (3000 lbf/mph = 8300 N/(km/h))"
+    ),
+    "road_load.f2_lbf_per_mph2": Limit(
+        0, 50, "lbf/mph2", "as f2_n_per_kmh2 (50 lbf/mph2 = 86 N/(km/h)2)"
+    ),
+    "constants.g_m_s2": Limit(
+        0.1, 100, "m/s2", "small moons (0.1) to beyond Jupiter (24.8); Earth is 9.81"
+    ),
+    "constants.air_density_kg_m3": Limit(
+        0.01, 10, "kg/m3", "Mars (0.02) to a dense gas; Earth at sea level is 1.225"
+    ),
+    "references.fuel_l_100km": Limit(
+        0.01, 1000, "L/100 km", "Eq. (18) divides by it; 1000 L/100 km is a heavy truck x 20"
+    ),
+    "references.hybrid_fuel_l_100km": Limit(
+        0.01, 1000, "L/100 km", "Eq. (18) divides by it; 1000 L/100 km is a heavy truck x 20"
+    ),
+    "compare.wheel_radius_m": Limit(
+        0.05, 5, "m", "Eq. (21) divides by it; a mining truck's wheel is about 2 m"
+    ),
+}
+"""Every numeric input's range, by field path (a vehicle's fields without the
+``vehicles[i].`` prefix). The schema's types below are built from this table;
+the workbook's data validation and the documentation read it too."""
+
+
+def field_limits() -> dict[str, tuple[float, float, str]]:
+    """``{field path: (low, high, unit)}`` of every bounded numeric input.
+
+    Whether a bound is itself allowed, and the reason for it, are in :data:`LIMITS`.
+    """
+    return {path: (lim.low, lim.high, lim.unit) for path, lim in LIMITS.items()}
+
+
+def _bounded(path: str) -> Any:
+    return Annotated[float, LIMITS[path].field()]
+
+
 # -- rolling resistance -----------------------------------------------------
 
 
@@ -84,15 +197,15 @@ class StaticKineticRolling(_Strict):
     """Eq. (4): f_r = mu_s + mu_k V/3.6."""
 
     model: Literal["static_kinetic"]
-    mu_s: NonNegative = eq.MU_S_DEFAULT
-    mu_k: NonNegative = eq.MU_K_DEFAULT
+    mu_s: _bounded("rolling_resistance.mu_s") = eq.MU_S_DEFAULT
+    mu_k: _bounded("rolling_resistance.mu_k") = eq.MU_K_DEFAULT
 
 
 class ConstantRolling(_Strict):
     """A constant f_r."""
 
     model: Literal["constant"]
-    f_r: Annotated[float, Field(ge=0, lt=1, strict=True)]
+    f_r: _bounded("rolling_resistance.f_r")
 
 
 RollingResistance = Annotated[
@@ -101,14 +214,12 @@ RollingResistance = Annotated[
 
 # -- rotating masses --------------------------------------------------------
 
-_GAMMA_POLE_KMH = eq.GAMMA_SPEED_B_KMH / eq.GAMMA_SPEED_A  # Eq. (8) diverges at 5.118 km/h
-
 
 class SpeedBasedGamma(_Strict):
     """Eq. (8) with the reference speed of Eq. (22)."""
 
     model: Literal["speed_based"] = "speed_based"
-    reference_speed_kmh: Annotated[float, Field(gt=_GAMMA_POLE_KMH, strict=True)] = (
+    reference_speed_kmh: _bounded("rotating_masses.reference_speed_kmh") = (
         eq.REFERENCE_SPEED_KMH_DEFAULT
     )
 
@@ -117,14 +228,14 @@ class GearRatioGamma(_Strict):
     """Eq. (7) from the overall ratio xi_0 * xi_gb."""
 
     model: Literal["gear_ratio"]
-    overall_ratio: Positive
+    overall_ratio: _bounded("rotating_masses.overall_ratio")
 
 
 class ConstantGamma(_Strict):
     """A constant gamma."""
 
     model: Literal["constant"]
-    gamma: Annotated[float, Field(ge=1, strict=True)]
+    gamma: _bounded("rotating_masses.gamma")
 
 
 RotatingMasses = Annotated[
@@ -136,14 +247,14 @@ RotatingMasses = Annotated[
 
 class FuelSpec(_Strict):
     name: str = "custom"
-    density_kg_m3: Positive
-    gcv_mj_kg: Positive
+    density_kg_m3: _bounded("fuel.density_kg_m3")
+    gcv_mj_kg: _bounded("fuel.gcv_mj_kg")
     source: str = "given in the scenario"
 
 
 class Constants(_Strict):
-    g_m_s2: Positive = 9.81
-    air_density_kg_m3: Positive = 1.225
+    g_m_s2: _bounded("constants.g_m_s2") = 9.81
+    air_density_kg_m3: _bounded("constants.air_density_kg_m3") = 1.225
 
 
 class RoadLoad(_Strict):
@@ -153,12 +264,12 @@ class RoadLoad(_Strict):
     lbf/mph^2), converted to SI on reading.
     """
 
-    f0_n: NonNegative | None = None
-    f1_n_per_kmh: Annotated[float, Field(strict=True)] | None = None
-    f2_n_per_kmh2: NonNegative | None = None
-    f0_lbf: NonNegative | None = None
-    f1_lbf_per_mph: Annotated[float, Field(strict=True)] | None = None
-    f2_lbf_per_mph2: NonNegative | None = None
+    f0_n: _bounded("road_load.f0_n") | None = None
+    f1_n_per_kmh: _bounded("road_load.f1_n_per_kmh") | None = None
+    f2_n_per_kmh2: _bounded("road_load.f2_n_per_kmh2") | None = None
+    f0_lbf: _bounded("road_load.f0_lbf") | None = None
+    f1_lbf_per_mph: _bounded("road_load.f1_lbf_per_mph") | None = None
+    f2_lbf_per_mph2: _bounded("road_load.f2_lbf_per_mph2") | None = None
 
     @model_validator(mode="after")
     def _one_complete_set(self):
@@ -191,15 +302,15 @@ ROAD_LOAD_REPLACES = ("drag_coefficient", "frontal_area_m2", "rolling_resistance
 class Vehicle(_Strict):
     id: Id
     name: str = ""
-    mass_kg: Positive
-    drag_coefficient: Positive | None = None
-    frontal_area_m2: Positive | None = None
+    mass_kg: _bounded("mass_kg")
+    drag_coefficient: _bounded("drag_coefficient") | None = None
+    frontal_area_m2: _bounded("frontal_area_m2") | None = None
     road_load: RoadLoad | None = None
     rolling_resistance: RollingResistance = SpeedLinearRolling()
     rotating_masses: RotatingMasses = SpeedBasedGamma()
-    engine_efficiency: Efficiency
-    driveline_efficiency: Efficiency
-    recovery_efficiency: Efficiency
+    engine_efficiency: _bounded("engine_efficiency")
+    driveline_efficiency: _bounded("driveline_efficiency")
+    recovery_efficiency: _bounded("recovery_efficiency")
     fuel: FuelSpec
 
     @field_validator("fuel", mode="before")
@@ -291,8 +402,8 @@ class CycleSpec(_Strict):
 class Reference(_Strict):
     vehicle: Id
     cycle: Id
-    fuel_l_100km: Positive | None = None
-    hybrid_fuel_l_100km: Positive | None = None
+    fuel_l_100km: _bounded("references.fuel_l_100km") | None = None
+    hybrid_fuel_l_100km: _bounded("references.hybrid_fuel_l_100km") | None = None
     source: str = ""
 
     @model_validator(mode="after")
@@ -391,7 +502,7 @@ class CompareStudy(_Study):
     vehicle: Id
     cycle: str
     file: str
-    wheel_radius_m: Positive | None = None
+    wheel_radius_m: _bounded("compare.wheel_radius_m") | None = None
     """r_r of Eq. (21), needed when the file gives transmission_torque_nm."""
     smoothing_samples: Annotated[int, Field(ge=1, strict=True)] | None = None
     source: str = ""
@@ -429,6 +540,7 @@ class Scenario:
         cycles: list[cyc.Cycle],
         path: Path | None,
         text: str,
+        base_dir: Path | None = None,
     ):
         self.spec = spec
         self.id = spec.scenario
@@ -439,6 +551,9 @@ class Scenario:
         self.references = list(spec.references)
         self.path = path
         self.text = text
+        """The scenario as YAML text (a mapping's YAML dump): the PDF attaches it."""
+        self.base_dir = base_dir or (path.parent if path else Path.cwd())
+        """Where relative cycle and reference files are found."""
         self.studies: list[tuple[int, Study]] = []
         """Valid studies with their index in the file."""
         self.study_errors: list[StudyFailure] = []
@@ -451,7 +566,7 @@ class Scenario:
         for c in self.cycles:
             if not c.builtin:
                 files.extend(c.input_files)
-        base = self.path.parent if self.path else Path.cwd()
+        base = self.base_dir
         for _, study in self.studies:
             if study.kind == "compare" and (base / study.file).is_file():
                 files.append(base / study.file)
@@ -686,14 +801,81 @@ def _name_collisions(what: str, ids: list[str], suffix: str) -> list[tuple[str, 
     return problems
 
 
-def parse_scenario(text: str, path: str | Path | None = None) -> Scenario:
-    """Validate scenario YAML text; cycle files are relative to ``path``'s folder."""
+_MAX_DEPTH = 50
+
+
+def _plain(value, where: list, problems: list) -> Any:
+    """A mapping's value as YAML would give it (dicts, lists and scalars), or a problem."""
+    if len(where) > _MAX_DEPTH:  # a mapping that contains itself, or nearly
+        problems.append((_loc(where[:_MAX_DEPTH]), f"nested deeper than {_MAX_DEPTH} levels"))
+        return None
+    if isinstance(value, Mapping):
+        out = {}
+        for key, item in value.items():
+            if not isinstance(key, str):
+                problems.append(
+                    (
+                        _loc(where) or None,
+                        f"keys must be strings, got {key!r} ({type(key).__name__})",
+                    )
+                )
+                continue
+            out[key] = _plain(item, [*where, key], problems)
+        return out
+    if isinstance(value, list | tuple):
+        return [_plain(item, [*where, i], problems) for i, item in enumerate(value)]
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, str | None | datetime.date):  # a YAML timestamp is a date
+        return value
+    if isinstance(value, numbers.Integral):  # numpy's integers too
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    problems.append(
+        (
+            _loc(where) or None,
+            f"{type(value).__name__} {value!r} is not a YAML value; use a mapping, a list, "
+            "a string, a number, a boolean or null",
+        )
+    )
+    return None
+
+
+def parse_scenario(
+    source: str | Mapping[str, Any],
+    path: str | Path | None = None,
+    base_dir: str | Path | None = None,
+) -> Scenario:
+    """Validate a scenario given as YAML text or as a mapping (as YAML would load it).
+
+    ``path`` names the scenario in messages (and in the report); relative cycle
+    and reference files resolve against ``base_dir``, by default ``path``'s folder,
+    else the current directory. A mapping's :attr:`Scenario.text` is its YAML dump.
+    To read a file, use :func:`load_scenario`.
+    """
     path = Path(path) if path is not None else None
-    base = path.parent if path is not None else Path.cwd()
-    try:
-        raw = load_yaml_text(text, path)
-    except InputFileError as exc:
-        raise ScenarioError(path, [(exc.where, exc.message)]) from None
+    if base_dir is not None:
+        base = Path(base_dir)
+    else:
+        base = path.parent if path is not None else Path.cwd()
+    if isinstance(source, Mapping):
+        problems: list[tuple[str | None, str]] = []
+        raw = _plain(source, [], problems)
+        if problems:
+            raise ScenarioError(path, problems)
+        text = yaml.safe_dump(raw, sort_keys=False, allow_unicode=True)
+    elif isinstance(source, str):
+        text = source
+        try:
+            raw = load_yaml_text(text, path)
+        except InputFileError as exc:
+            raise ScenarioError(path, [(exc.where, exc.message)]) from None
+    else:
+        raise TypeError(
+            f"parse_scenario takes YAML text or a mapping, not {type(source).__name__}; "
+            "load_scenario reads a file"
+        )
     if not isinstance(raw, dict):
         raise ScenarioError(path, [(None, "a scenario file must be a YAML mapping")])
     if isinstance(raw.get("vehicles"), list):
@@ -741,7 +923,7 @@ def parse_scenario(text: str, path: str | Path | None = None) -> Scenario:
             )
     if problems:
         raise ScenarioError(path, problems)
-    scenario = Scenario(spec, loaded, path, text)
+    scenario = Scenario(spec, loaded, path, text, base)
     _validate_studies(scenario, spec.studies)
     return scenario
 
@@ -797,24 +979,37 @@ def _validate_studies(scenario: Scenario, raws: list) -> None:
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file (see the module docstring)."""
+    """Read and validate a scenario file (see the module docstring).
+
+    Cycle and reference files named in it resolve against its folder. For YAML
+    text or a mapping built in Python, use :func:`parse_scenario`.
+    """
+    if isinstance(path, Mapping):
+        raise TypeError("load_scenario reads a file; pass a mapping to parse_scenario")
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ScenarioError(path, [(None, "file not found")]) from None
-    except (UnicodeDecodeError, OSError) as exc:
-        raise ScenarioError(path, [(None, f"cannot be read: {exc}")]) from None
+    except IsADirectoryError:
+        raise ScenarioError(path, [(None, "is a folder, not a scenario file")]) from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(path, [(None, f"not UTF-8 text ({exc.reason})")]) from None
+    except OSError as exc:
+        raise ScenarioError(path, [(None, f"cannot be read ({exc.strerror or exc})")]) from None
     return parse_scenario(text, path)
 
 
 __all__ = [
+    "LIMITS",
     "Constants",
     "FuelSpec",
+    "Limit",
     "Reference",
     "Scenario",
     "ScenarioFile",
     "Vehicle",
+    "field_limits",
     "load_scenario",
     "load_yaml_file",
     "parse_scenario",

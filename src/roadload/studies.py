@@ -580,8 +580,7 @@ def moving_average(x: np.ndarray, samples: int) -> np.ndarray:
 def run_compare(scenario: Scenario, index: int, study: CompareStudy):
     (vehicle,) = _vehicles(scenario, index, study, [study.vehicle])
     (cycle,) = _cycles(scenario, index, study, [study.cycle], field="cycle")
-    base = scenario.path.parent if scenario.path else Path.cwd()
-    path = base / study.file
+    path = scenario.base_dir / study.file
     try:
         ref = read_reference_series(path)
     except InputFileError as exc:
