@@ -6,7 +6,8 @@ The library API, which the ``report`` command is a thin layer over::
     scenario = roadload.load_scenario("scenarios/paper_table1.yaml")
     result = roadload.run_scenario(scenario)
     result.summary                      # one row per vehicle and cycle
-    result.table("ref-1200", "wltc_class3b")   # the per-interval table
+    result.table("ref-1200", "wltc")    # the per-interval table (aliases will do)
+    scenario = roadload.parse_scenario({"scenario": "s", ...}, base_dir=".")  # a mapping
     roadload.write_report(result, "reports")
 """
 
@@ -19,10 +20,16 @@ except PackageNotFoundError:  # running from a checkout without installing
 
 from .cycles import Cycle, Phase, cycle_from_breakpoints, load_builtin, read_cycle_file  # noqa: E402
 from .engine import interval_table  # noqa: E402
-from .errors import CycleError, RoadloadError, ScenarioError  # noqa: E402
+from .errors import CycleError, RoadloadError, ScenarioError, UnknownResultError  # noqa: E402
 from .report import write_report  # noqa: E402
 from .run import ScenarioResult, run_scenario  # noqa: E402
-from .scenario import Scenario, Vehicle, load_scenario, parse_scenario  # noqa: E402
+from .scenario import (  # noqa: E402
+    Scenario,
+    Vehicle,
+    field_limits,
+    load_scenario,
+    parse_scenario,
+)
 
 __all__ = [
     "Cycle",
@@ -32,9 +39,11 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "ScenarioResult",
+    "UnknownResultError",
     "Vehicle",
     "__version__",
     "cycle_from_breakpoints",
+    "field_limits",
     "interval_table",
     "load_builtin",
     "load_scenario",

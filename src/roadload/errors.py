@@ -52,3 +52,14 @@ class ScenarioError(InputFileError):
 
 class ExportError(RoadloadError):
     """An exporter cannot represent what the scenario asks for."""
+
+
+class UnknownResultError(RoadloadError, KeyError):
+    """A result asked for that the run does not have (a ``KeyError`` too, as for a mapping)."""
+
+    def __init__(self, message: str):
+        self.message = message
+        super().__init__(message)
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return self.message

@@ -6,8 +6,9 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
-from .cycles import CycleFacts
+from .cycles import CycleFacts, canonical_name
 from .engine import interval_table
+from .errors import UnknownResultError
 from .plausibility import scenario_warnings
 from .problems import InputWarning, StudyFailure
 from .scenario import Scenario
@@ -48,7 +49,37 @@ class ScenarioResult:
         return [str(f) for f in self.failed_studies]
 
     def table(self, vehicle_id: str, cycle_name: str) -> pd.DataFrame:
-        return self.tables[(vehicle_id, cycle_name)]
+        """The per-interval table of a vehicle on a cycle (a built-in cycle's alias will do).
+
+        Raises :class:`~roadload.errors.UnknownResultError` (a ``KeyError``) naming
+        the (vehicle, cycle) pairs there are.
+        """
+        key = (vehicle_id, canonical_name(cycle_name) or cycle_name)
+        if key in self.tables:
+            return self.tables[key]
+        if (vehicle_id, cycle_name) in self.tables:  # a user cycle named like an alias
+            return self.tables[(vehicle_id, cycle_name)]
+        pairs = ", ".join(f"({v}, {c})" for v, c in self.tables) or "none"
+        raise UnknownResultError(
+            f"no table for vehicle {vehicle_id!r} on cycle {cycle_name!r}; "
+            f"the run has (vehicle, cycle): {pairs}"
+        )
+
+    def __repr__(self) -> str:
+        vehicles = len(self.scenario.vehicles)
+        cycles = len(self.scenario.cycles)
+
+        def ids(items) -> str:
+            return ", ".join(items) if items else "none"
+
+        return "\n".join(
+            [
+                f"<ScenarioResult {self.scenario.id!r}: {vehicles} vehicle(s) x {cycles} cycle(s)",
+                f"  studies: {ids([f'{s.id} ({s.kind})' for s in self.studies])}",
+                f"  failed studies: {ids([f.label for f in self.failed_studies])}",
+                f"  warnings: {len(self.warnings)}>",
+            ]
+        )
 
 
 def run_scenario(scenario: Scenario) -> ScenarioResult:
