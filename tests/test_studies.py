@@ -135,11 +135,17 @@ def test_solve_against_a_number_and_with_no_crossing():
         6.0, rel=1e-9
     )
     (message,) = result.errors
-    assert message.startswith(
+    scenario = result.scenario
+    at = [
+        single_run(scenario, scenario.vehicles[0], "wltc", "mass_kg", m)["fuel_l_100km"]
+        for m in (1000, 1300)
+    ]
+    assert message == (
         "s.yaml: studies[1] (none): field 'mass_kg': no crossing in [1000, 1300] kg: "
-        "fuel_l_100km - target is -"
+        f"fuel_l_100km is {at[0]:.6g} at 1000 kg and {at[1]:.6g} at 1300 kg, the target is 20 "
+        "(both below it); widen the bounds"
     )
-    assert message.endswith("; widen the bounds")
+    assert f"{at[0]:.6g} {at[1]:.6g}" == "5.53937 6.53638"  # the message's numbers, by hand
 
 
 def test_models_study_rows_equal_the_models_run_as_vehicles():
@@ -485,3 +491,83 @@ def test_sweeps_equal_single_runs_with_grade_uneven_steps_and_every_model(
         expected = totals(interval_table(scenario.cycles[0], v, c))
         for name, value in expected.items():
             assert row[name] == pytest.approx(value, rel=1e-12, abs=1e-12), name
+
+
+def test_solve_of_a_figure_undefined_at_the_bounds_says_so():
+    # a cycle that stands still has no distance: L/100 km is not defined (NaN), and a
+    # bracketing solver given NaN failed with an internal error
+    text = scenario_yaml(cycles="[{name: idle, breakpoints: [[0, 0], [10, 0]]}]") + (
+        "\nstudies:\n  - {id: s, kind: solve, vehicle: ref-1200, field: mass_kg, cycle: idle,"
+        " figure: fuel_l_100km, target: 6.0, bounds: [1000, 2000]}\n"
+    )
+    result = run_text(text)
+    assert result.errors == [
+        "s.yaml: studies[0] (s): figure: fuel_l_100km is nan at 1000 kg and nan at 2000 kg, "
+        "the target 6: a solve needs the figure and the target defined at both bounds "
+        "(per 100 km needs a distance, a saving needs fuel)"
+    ]
+    assert not result.failed_studies[0].internal
+
+
+def test_solve_published_value_is_checked_like_the_field():
+    text = scenario_yaml() + (
+        "\nstudies:\n  - {id: s, kind: solve, vehicle: ref-1200, field: mass_kg, cycle: wltc,"
+        " figure: fuel_l_100km, target: 6.0, bounds: [1000, 1300], published_value: 1.0e-300}\n"
+    )
+    assert run_text(text).errors == [
+        "s.yaml: studies[0] (s): published_value: 1e-300 is not a value of mass_kg: input "
+        "should be greater than or equal to 1 (got 1e-300)"
+    ]
+
+
+TWO_MODELS = (
+    "\n  - {id: eq4, inherits: ref-1200, rolling_resistance: {model: static_kinetic}}"
+    "\n  - {id: rl, inherits: ref-1200, road_load: {f0_n: 120, f1_n_per_kmh: 0.6,"
+    " f2_n_per_kmh2: 0.03}}"
+)
+
+
+def test_a_sweep_skips_the_vehicles_without_the_field_and_says_so():
+    text = scenario_yaml(extra=TWO_MODELS) + (
+        "\nstudies:\n  - {id: s, kind: sweep, field: mu_s, values: [0.01, 0.014]}\n"
+    )
+    result = run_text(text)
+    assert result.errors == []
+    s = study(result, "s")
+    assert s.data["vehicles"] == ["eq4"]
+    assert s.data["skipped"] == [
+        {
+            "vehicle": "ref-1200",
+            "reason": "its rolling_resistance model is 'speed_linear', which has no mu_s",
+        },
+        {"vehicle": "rl", "reason": "it gives road_load coefficients instead"},
+    ]
+    assert set(s.table["vehicle"]) == {"eq4"} and len(s.table) == 2
+    json.dumps(s.data)  # studies/<id>.json carries it
+
+
+def test_a_sweep_of_drag_skips_the_road_load_vehicle():
+    text = scenario_yaml(extra=TWO_MODELS) + (
+        "\nstudies:\n  - {id: s, kind: sweep, field: drag_coefficient, values: [0.3]}\n"
+    )
+    s = study(run_text(text), "s")
+    assert s.data["vehicles"] == ["ref-1200", "eq4"]
+    assert s.data["skipped"] == [
+        {"vehicle": "rl", "reason": "it gives road_load coefficients instead"}
+    ]
+
+
+def test_a_sweep_no_vehicle_can_take_fails_and_a_named_vehicle_must_have_the_field():
+    text = scenario_yaml(extra=TWO_MODELS) + (
+        "\nstudies:\n"
+        "  - {id: none, kind: sweep, field: gamma, values: [1.1]}\n"
+        "  - {id: named, kind: sweep, field: mu_s, values: [0.01], vehicles: [eq4, rl]}\n"
+    )
+    result = run_text(text)
+    assert [e.split("; fields it can vary")[0] for e in result.errors] == [
+        "s.yaml: studies[0] (none): field 'gamma': vehicle 'ref-1200' cannot vary it: its "
+        "rotating_masses model is 'speed_based', which has no gamma",
+        "s.yaml: studies[1] (named): field 'mu_s': vehicle 'rl' cannot vary it: it gives "
+        "road_load coefficients instead",
+    ]
+    assert study(run_text(text.replace("eq4, rl", "eq4")), "named").data["skipped"] == []

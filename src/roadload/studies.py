@@ -146,26 +146,33 @@ def with_field(
     return Vehicle.model_validate(data), constants
 
 
-def _check_field(scenario, index, study, vehicle: Vehicle, field_name: str) -> tuple[str, str]:
-    """(field path, parameter) for a study's field, or a StudyError saying why not."""
+def _cannot_vary(vehicle: Vehicle, field: str) -> str | None:
+    """Why a vehicle has no such field to vary (a field path of :data:`FIELDS`), or None."""
+    if field.startswith("constants.") or FIELDS[field] in vehicle_parameters(vehicle):
+        return None
+    head = field.split(".")[0]
+    if vehicle.road_load is not None and head in ("rolling_resistance", "drag_coefficient"):
+        return "it gives road_load coefficients instead"
+    if head in ("rolling_resistance", "rotating_masses"):
+        model = getattr(vehicle, head).model
+        return f"its {head} model is '{model}', which has no {column_of(field)}"
+    if head == "road_load":
+        return "it has no road_load coefficients"
+    return "it gives road_load coefficients instead"
+
+
+def _resolved_field(scenario, index, study, field_name: str) -> str:
     try:
-        field = resolve_field(field_name)
+        return resolve_field(field_name)
     except KeyError as exc:
         raise StudyError(scenario, index, study, "field", exc.args[0]) from None
-    parameter = FIELDS[field]
-    if field.startswith("constants."):
-        return field, parameter
-    if parameter not in vehicle_parameters(vehicle):
-        head = field.split(".")[0]
-        if vehicle.road_load is not None and head in ("rolling_resistance", "drag_coefficient"):
-            why = "it gives road_load coefficients instead"
-        elif head in ("rolling_resistance", "rotating_masses"):
-            model = getattr(vehicle, head).model
-            why = f"its {head} model is '{model}', which has no {column_of(field)}"
-        elif head == "road_load":
-            why = "it has no road_load coefficients"
-        else:
-            why = "it gives road_load coefficients instead"
+
+
+def _check_field(scenario, index, study, vehicle: Vehicle, field_name: str) -> tuple[str, str]:
+    """(field path, parameter) for a study's field, or a StudyError saying why not."""
+    field = _resolved_field(scenario, index, study, field_name)
+    why = _cannot_vary(vehicle, field)
+    if why is not None:
         usable = [f for f, p in FIELDS.items() if p in vehicle_parameters(vehicle)]
         raise StudyError(
             scenario,
@@ -175,7 +182,7 @@ def _check_field(scenario, index, study, vehicle: Vehicle, field_name: str) -> t
             f"vehicle '{vehicle.id}' cannot vary it: {why}; fields it can vary: "
             + ", ".join(usable),
         )
-    return field, parameter
+    return field, FIELDS[field]
 
 
 def _validated(scenario, index, study, vehicle, field, value):
@@ -255,6 +262,18 @@ def run_sweep(scenario: Scenario, index: int, study: SweepStudy):
     values = np.asarray(study.value_list(), dtype=float)
     vehicles = _vehicles(scenario, index, study, study.vehicles)
     cycles = _cycles(scenario, index, study, study.cycles)
+    field = _resolved_field(scenario, index, study, study.field)
+    if study.vehicles is None:  # every vehicle: those without the field are skipped, and said
+        skipped = [
+            {"vehicle": v.id, "reason": why}
+            for v in vehicles
+            if (why := _cannot_vary(v, field)) is not None
+        ]
+        if len(skipped) < len(vehicles):  # none has it: the first one says why, below
+            names = {s["vehicle"] for s in skipped}
+            vehicles = [v for v in vehicles if v.id not in names]
+    else:
+        skipped = []  # a vehicle the study names must have the field
     frames = []
     for vehicle in vehicles:
         field, parameter = _check_field(scenario, index, study, vehicle, study.field)
@@ -283,6 +302,7 @@ def run_sweep(scenario: Scenario, index: int, study: SweepStudy):
         "values": values.tolist(),
         "vehicles": [v.id for v in vehicles],
         "cycles": [c.name for c in cycles],
+        "skipped": skipped,
     }
     return StudyResult(study.id, "sweep", study.title or f"Sweep of {field}", table, data)
 
@@ -381,6 +401,18 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy):
     lo, hi = study.bounds
     for value in (lo, hi):
         _validated(scenario, index, study, vehicle, field, value)
+    if study.published_value is not None:  # compared with the solution by Eq. (18)
+        try:
+            with_field(vehicle, scenario.constants, field, study.published_value)
+        except ValidationError as err:
+            raise StudyError(
+                scenario,
+                index,
+                study,
+                "published_value",
+                f"{study.published_value:g} is not a value of {field}: "
+                + _pydantic_problems(err)[0][1],
+            ) from None
 
     if isinstance(study.target, float | int):
         target_value, target_vehicle_figures = float(study.target), None
@@ -407,27 +439,44 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy):
     def residual(x: float) -> float:
         return figure_at(x)[study.figure] - target_value
 
-    r_lo, r_hi = residual(lo), residual(hi)
+    f_lo, f_hi = figure_at(lo)[study.figure], figure_at(hi)[study.figure]
+    r_lo, r_hi = f_lo - target_value, f_hi - target_value
     unit = _unit(field)
-    if r_lo * r_hi > 0:
+    at_bounds = f"{study.figure} is {f_lo:.6g} at {lo:g}{unit} and {f_hi:.6g} at {hi:g}{unit}"
+    if not (np.isfinite(r_lo) and np.isfinite(r_hi) and np.isfinite(target_value)):
+        # a figure undefined at a bound (no distance, no fuel) has no crossing to find
+        raise StudyError(
+            scenario,
+            index,
+            study,
+            "figure",
+            f"{at_bounds}, the target {target_value:.6g}: a solve needs the figure and the "
+            "target defined at both bounds (per 100 km needs a distance, a saving needs fuel)",
+        )
+    if np.sign(r_lo) * np.sign(r_hi) > 0:
         raise StudyError(
             scenario,
             index,
             study,
             f"field {field!r}",
-            f"no crossing in [{lo:g}, {hi:g}]{unit}: {study.figure} - target is {r_lo:+.4g} at "
-            f"{lo:g} and {r_hi:+.4g} at {hi:g}; widen the bounds",
+            f"no crossing in [{lo:g}, {hi:g}]{unit}: {at_bounds}, the target is "
+            f"{target_value:.6g} (both {'above' if r_lo > 0 else 'below'} it); widen the bounds",
         )
     # The figures are piecewise linear in the field (max(W, 0) switches interval by
     # interval), so Brent's bracketing method converges in a few steps; xtol far
     # below the 0.1 kg the issue asks for.
-    solution = (
-        lo
-        if r_lo == 0
-        else hi
-        if r_hi == 0
-        else brentq(residual, lo, hi, xtol=1e-9 * max(1.0, abs(hi)))
-    )
+    try:
+        solution = (
+            lo
+            if r_lo == 0
+            else hi
+            if r_hi == 0
+            else brentq(residual, lo, hi, xtol=1e-9 * max(1.0, abs(hi)))
+        )
+    except (ValueError, RuntimeError) as exc:  # no convergence: the figure jumps or is undefined
+        raise StudyError(
+            scenario, index, study, f"field {field!r}", f"{at_bounds}: no solution found ({exc})"
+        ) from None
     at_solution = figure_at(solution)
 
     step = study.step or (hi - lo) / 12
