@@ -571,3 +571,26 @@ def test_a_sweep_no_vehicle_can_take_fails_and_a_named_vehicle_must_have_the_fie
         "road_load coefficients instead",
     ]
     assert study(run_text(text.replace("eq4, rl", "eq4")), "named").data["skipped"] == []
+
+
+def test_reference_speeds_beyond_eq23_leave_the_overall_ratio_empty():
+    # gamma = 1.04 (the least Eq. 7 gives) at V_ref = 5.22 / (1.02 - 1/1.04) = 89.2 km/h
+    text = scenario_yaml() + (
+        "\nstudies:\n  - {id: s, kind: sweep, field: reference_speed_kmh, values: [80, 100, 250]}\n"
+    )
+    with np.errstate(invalid="raise"):  # no square root of a negative number on the way
+        table = study(run_text(text), "s").table
+    assert np.isfinite(table["overall_ratio"][0]) and table["overall_ratio"][1:].isna().all()
+    assert (table["gamma_at_reference_speed"] >= 1).all()
+
+
+def test_a_value_just_beyond_a_bound_is_shown_whole():
+    # 9.999999999999998 printed as "10" beside "greater than or equal to 10" would read wrong
+    text = scenario_yaml().replace("fuel: E10", "fuel: {density_kg_m3: 754, gcv_mj_kg: 46.4}") + (
+        "\nstudies:\n  - {id: s, kind: sweep, field: fuel.density_kg_m3,"
+        " values: [9.999999999999998, 754]}\n"
+    )
+    assert run_text(text).errors == [
+        "s.yaml: studies[0] (s): field 'fuel.density_kg_m3': value 9.999999999999998 is not "
+        "allowed: input should be greater than or equal to 10 (got 9.999999999999998)"
+    ]

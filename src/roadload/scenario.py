@@ -130,9 +130,9 @@ LIMITS: dict[str, Limit] = {
     ),
     "rotating_masses.reference_speed_kmh": Limit(
         _GAMMA_POLE_KMH,
-        300,
+        250,
         "km/h",
-        "Eq. (8) diverges at 5.22/1.02 km/h; above 300 km/h gamma is constant on any cycle",
+        "Eq. (8) diverges at 5.22/1.02 km/h and falls below 1 (no rotating mass) at 261 km/h",
         low_inclusive=False,
     ),
     "rotating_masses.overall_ratio": Limit(

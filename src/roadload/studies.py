@@ -191,8 +191,18 @@ def _validated(scenario, index, study, vehicle, field, value):
     except ValidationError as err:
         where, msg = _pydantic_problems(err)[0]
         raise StudyError(
-            scenario, index, study, f"field {field!r}", f"value {value:g} is not allowed: {msg}"
+            scenario,
+            index,
+            study,
+            f"field {field!r}",
+            f"value {_number(value)} is not allowed: {msg}",
         ) from None
+
+
+def _number(x: float) -> str:
+    """A number as short as it reads (1200, 0.3), but whole where short would round it."""
+    short = f"{x:g}"
+    return short if float(short) == x else repr(float(x))
 
 
 def _vehicles(scenario, index, study, ids) -> list[Vehicle]:
@@ -251,10 +261,12 @@ def _derived(field: str, values: np.ndarray) -> dict[str, np.ndarray]:
     """Extra columns a field calls for: Table 2 for the reference speed of Eq. (22)."""
     if field == "rotating_masses.reference_speed_kmh":
         gamma = eq.rotating_mass_factor_at_speed(values)
-        return {
-            "gamma_at_reference_speed": gamma,  # Eq. (8)
-            "overall_ratio": eq.overall_ratio_from_rotating_mass_factor(gamma),  # Eq. (23)
-        }
+        # Eq. (23) has no real ratio for a gamma below 1.04 (V_ref above 89 km/h): left
+        # empty (NaN) there, not taken as the square root of a negative number
+        reachable = gamma >= eq.GAMMA_RATIO_BASE
+        ratio = np.full(values.shape, np.nan)
+        ratio[reachable] = eq.overall_ratio_from_rotating_mass_factor(gamma[reachable])
+        return {"gamma_at_reference_speed": gamma, "overall_ratio": ratio}  # Eq. (8), (23)
     return {}
 
 
@@ -410,7 +422,7 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy):
                 index,
                 study,
                 "published_value",
-                f"{study.published_value:g} is not a value of {field}: "
+                f"{_number(study.published_value)} is not a value of {field}: "
                 + _pydantic_problems(err)[0][1],
             ) from None
 
