@@ -22,7 +22,6 @@ import os
 
 import numpy as np
 import pandas as pd
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -269,14 +268,4 @@ def run_hostile(doc: dict) -> None:
 @settings(settings.get_profile(PROFILE))
 @given(scenarios())
 def test_hostile_scenarios_end_in_finite_results_or_a_roadload_error(doc):
-    run_hostile(doc)
-
-
-@pytest.mark.parametrize(
-    "doc",
-    [
-        # examples hypothesis found, kept as plain regression tests
-    ],
-)
-def test_found_examples(doc):
     run_hostile(doc)

@@ -594,3 +594,14 @@ def test_a_value_just_beyond_a_bound_is_shown_whole():
         "s.yaml: studies[0] (s): field 'fuel.density_kg_m3': value 9.999999999999998 is not "
         "allowed: input should be greater than or equal to 10 (got 9.999999999999998)"
     ]
+
+
+def test_a_compare_study_wheel_radius_has_a_range():
+    text = scenario_yaml() + (
+        "\nstudies:\n  - {id: c, kind: compare, vehicle: ref-1200, cycle: wltc, file: ref.csv,"
+        " wheel_radius_m: 1.0e-300}\n"
+    )
+    assert run_text(text).errors == [
+        "s.yaml: studies[0] (c): wheel_radius_m: input should be greater than or equal to 0.05 "
+        "(got 1e-300)"
+    ]

@@ -99,7 +99,7 @@ class Limit:
 _GAMMA_POLE_KMH = eq.GAMMA_SPEED_B_KMH / eq.GAMMA_SPEED_A  # Eq. (8) diverges at 5.118 km/h
 
 LIMITS: dict[str, Limit] = {
-    "mass_kg": Limit(1, 1_000_000, "kg", "a 1 kg model car to a 1000 t road train"),
+    "mass_kg": Limit(1, 1_000_000, "kg", "a 1 kg model car to a 1000 t train"),
     "drag_coefficient": Limit(
         0, 5, "-", "a flat plate is about 2; beyond 5 is a typo", low_inclusive=False
     ),
@@ -139,7 +139,7 @@ LIMITS: dict[str, Limit] = {
         0, 100, "-", "Table 2 reaches 72; Eq. (7) gives gamma 26 at 100", low_inclusive=False
     ),
     "rotating_masses.gamma": Limit(1, 30, "-", "at least 1 (Eq. 1); Eq. (7) at ratio 100 is 26"),
-    "road_load.f0_n": Limit(0, 1_000_000, "N", "a car is about 100 N, a 1000 t train 1e5 N"),
+    "road_load.f0_n": Limit(0, 1_000_000, "N", "a car is about 100 N; 1e6 N is f_r 0.1 at 1000 t"),
     "road_load.f1_n_per_kmh": Limit(
         -10_000, 10_000, "N/(km/h)", "coast-down fits may give a small negative f1"
     ),
