@@ -182,3 +182,11 @@ def test_result_repr_is_a_summary_not_a_dump(result):
 def test_the_public_names():
     for name in ("field_limits", "UnknownResultError", "parse_scenario", "load_scenario"):
         assert name in roadload.__all__
+
+
+def test_scenario_vehicle_error_lists_the_vehicles(result):
+    assert result.scenario.vehicle("ref-1200").mass_kg == 1200
+    with pytest.raises(UnknownResultError) as err:
+        result.scenario.vehicle("ref-1300")
+    assert isinstance(err.value, KeyError)
+    assert str(err.value) == "no vehicle 'ref-1300' in scenario 'test'; vehicles: ref-1200"

@@ -55,7 +55,7 @@ class ExportError(RoadloadError):
 
 
 class UnknownResultError(RoadloadError, KeyError):
-    """A result asked for that the run does not have (a ``KeyError`` too, as for a mapping)."""
+    """A vehicle, cycle or result asked for by name that is not there (a ``KeyError`` too)."""
 
     def __init__(self, message: str):
         self.message = message

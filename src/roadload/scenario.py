@@ -38,7 +38,7 @@ from pydantic_core import PydanticCustomError
 
 from . import cycles as cyc
 from . import equations as eq
-from .errors import InputFileError, ScenarioError
+from .errors import InputFileError, ScenarioError, UnknownResultError
 from .fuels import BUILTIN_FUELS
 from .output import safe_name
 from .problems import StudyFailure
@@ -573,10 +573,14 @@ class Scenario:
         return list(dict.fromkeys(files))
 
     def vehicle(self, vehicle_id: str) -> Vehicle:
+        """A vehicle by id; :class:`~roadload.errors.UnknownResultError` (a KeyError) if none."""
         for v in self.vehicles:
             if v.id == vehicle_id:
                 return v
-        raise KeyError(vehicle_id)
+        raise UnknownResultError(
+            f"no vehicle {vehicle_id!r} in scenario {self.id!r}; vehicles: "
+            + ", ".join(v.id for v in self.vehicles)
+        )
 
     def reference(self, vehicle_id: str, cycle_name: str) -> Reference | None:
         for r in self.references:
