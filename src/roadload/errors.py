@@ -60,3 +60,14 @@ class OutputError(RoadloadError):
 
 class UsageError(RoadloadError, ValueError):
     """A library function called with arguments it does not take (an unknown format, ...)."""
+
+
+class UnknownResultError(RoadloadError, KeyError):
+    """A vehicle, cycle or result asked for by name that is not there (a ``KeyError`` too)."""
+
+    def __init__(self, message: str):
+        self.message = message
+        super().__init__(message)
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return self.message
