@@ -54,3 +54,21 @@ def test_wheel_ships_cycles_and_templates_and_finds_them(tmp_path):
     assert out[0].startswith(str(site))  # the unpacked wheel, not the checkout
     assert out[1] == str(site / "roadload" / "_data" / "cycles")
     assert out[2] == "1874.0"
+
+
+def test_scipy_is_imported_only_by_a_solve_study():
+    # scipy costs 0.3 s and 36 MiB at start-up; only solve studies need it
+    code = (
+        "import sys, roadload, roadload.cli, roadload.batch\n"
+        "from roadload.exporters import tables\n"
+        "r = roadload.run_scenario(roadload.load_scenario(sys.argv[1]))\n"
+        "print('scipy' in sys.modules)\n"
+    )
+    for name, expected in (("paper_table1.yaml", "False"), ("paper_mass_study.yaml", "True")):
+        out = subprocess.run(
+            [sys.executable, "-c", code, str(ROOT / "scenarios" / name)],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        assert out.stdout.strip() == expected, name
