@@ -16,7 +16,7 @@ from click.testing import CliRunner
 import roadload
 from conftest import scenario_yaml
 from roadload.cli import main
-from roadload.errors import UsageError
+from roadload.errors import OutputError, UsageError
 from roadload.reportdir import MANIFEST, STAGE_PREFIX, is_own_name, open_folder, sha256_file
 
 # A small scenario: two vehicles on a short modal cycle, so that a run takes milliseconds.
@@ -422,3 +422,16 @@ def test_a_bad_source_date_epoch_is_a_usage_error(tmp_path, monkeypatch):
     assert str(err.value) == (
         "SOURCE_DATE_EPOCH must be an integer (seconds since 1970), got 'yesterday'"
     )
+
+
+def test_an_output_root_that_is_a_file_is_a_named_error(tmp_path):
+    path = write_small(tmp_path)
+    (tmp_path / "out").write_text("not a folder")
+    assert run(path, "-o", tmp_path / "out", "-f", "csv").exit_code == 2  # click's usage error
+    result = roadload.run_scenario(roadload.load_scenario(path))
+    with pytest.raises(OutputError) as err:
+        roadload.write_report(result, tmp_path / "out", "csv")
+    assert str(err.value) == (
+        f"{tmp_path / 'out' / 'small'}: the folder cannot be made (Not a directory)"
+    )
+    assert (tmp_path / "out").read_text() == "not a folder"

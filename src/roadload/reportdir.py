@@ -365,7 +365,10 @@ def open_folder(target: Path, scenario_id: str, inputs: Iterable[Path]) -> Itera
     for d in reversed([target, *target.parents]):
         if not d.exists():
             created.append(d)
-    target.mkdir(parents=True, exist_ok=True)
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:  # a file where a folder of the path should be, no permission, ...
+        raise OutputError(f"{target}: the folder cannot be made ({exc.strerror})") from None
     for d in created:
         chmod_default(d, directory=True)
     lock = _lock(target)
