@@ -230,3 +230,32 @@ def test_a_cycle_file_is_read_once_while_it_is_unchanged(tmp_path, monkeypatch):
         with pytest.raises(CycleError):
             cyc.read_cycle_file(path)
     assert len(reads) == 5
+
+
+@pytest.mark.parametrize(
+    ("time_s", "speed_kmh", "message"),
+    [
+        (["a", "b"], [0, 1], "time values must be numbers"),
+        ([0, 1], ["x", 1], "speed values must be numbers"),
+        (
+            [0, 1e-300, 2e-300],
+            [0, 10, 0],
+            "row 2: time step 1e-300 s (from 0 s) is shorter than 0.001 s, the shortest a "
+            "cycle may have",
+        ),
+    ],
+)
+def test_traces_that_are_not_numbers_or_too_finely_timed(time_s, speed_kmh, message):
+    # steps of 1e-300 s once overflowed the acceleration into an internal error
+    with pytest.raises(CycleError) as err:
+        cyc.make_cycle("x", time_s, speed_kmh)
+    assert str(err.value) == message
+
+
+def test_breakpoints_of_unequal_lengths_and_a_last_step_too_short():
+    with pytest.raises(CycleError) as err:
+        cyc.cycle_from_breakpoints("x", [0, 10, 20], [0, 10])
+    assert str(err.value) == "breakpoint times and speeds must be two lists of one length"
+    # 10.0005 s in steps of 1 s: the grid ends at the last breakpoint, no 0.5 ms step
+    c = cyc.cycle_from_breakpoints("x", [0, 10.0005], [0, 10])
+    assert c.time_s[-2:].tolist() == [9.0, 10.0005]

@@ -248,6 +248,16 @@ def _check_trace(time_s, speed_kmh, path, rows: Sequence[int] | None = None, wha
             loc(i),
             f"time must increase strictly: {time_s[i]:g} s follows {time_s[i - 1]:g} s",
         )
+    # (a grid of 1 ms steps has steps a rounding below 1 ms: a relative tolerance)
+    short = np.flatnonzero(np.diff(time_s) < MIN_STEP_S * (1 - 1e-9))
+    if short.size:  # accelerations over shorter steps mean nothing (and can overflow)
+        i = int(short[0]) + 1
+        raise CycleError(
+            path,
+            loc(i),
+            f"time step {time_s[i] - time_s[i - 1]:g} s (from {time_s[i - 1]:g} s) is shorter "
+            f"than {MIN_STEP_S:g} s, the shortest a cycle may have",
+        )
     neg = np.flatnonzero(speed_kmh < 0)
     if neg.size:
         i = int(neg[0])
@@ -263,6 +273,14 @@ def _check_trace(time_s, speed_kmh, path, rows: Sequence[int] | None = None, wha
         )
 
 
+def _numbers(values, path, what: str) -> np.ndarray:
+    """Values as a float array, or a CycleError naming what they were meant to be."""
+    try:
+        return np.asarray(values if isinstance(values, np.ndarray) else list(values), dtype=float)
+    except (TypeError, ValueError):
+        raise CycleError(path, None, f"{what} values must be numbers") from None
+
+
 def make_cycle(
     name: str,
     time_s: Iterable[float],
@@ -273,10 +291,7 @@ def make_cycle(
     **meta,
 ) -> Cycle:
     """Build a validated :class:`Cycle` from arrays (speed in km/h, grade as a fraction)."""
-    t = np.asarray(list(time_s) if not isinstance(time_s, np.ndarray) else time_s, dtype=float)
-    v = np.asarray(
-        list(speed_kmh) if not isinstance(speed_kmh, np.ndarray) else speed_kmh, dtype=float
-    )
+    t, v = _numbers(time_s, path, "time"), _numbers(speed_kmh, path, "speed")
     if t.shape != v.shape:
         raise CycleError(path, None, "time and speed must have the same length")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
@@ -312,8 +327,9 @@ def cycle_from_breakpoints(
     This is how the NEDC is defined (UNECE R83's table of operations) and how a
     user defines any modal cycle.
     """
-    t = np.asarray(time_s, dtype=float)
-    v = np.asarray(speed_kmh, dtype=float)
+    t, v = _numbers(time_s, path, "time"), _numbers(speed_kmh, path, "speed")
+    if t.shape != v.shape or t.ndim != 1:
+        raise CycleError(path, None, "breakpoint times and speeds must be two lists of one length")
     _check_trace(t, v, path, what="breakpoint")
     if not step_s >= MIN_STEP_S:
         raise CycleError(path, "step_s", f"must be at least {MIN_STEP_S:g} s, got {step_s!r}")
@@ -328,8 +344,10 @@ def cycle_from_breakpoints(
             f"cycle (up to {MAX_SAMPLES_CEILING:,})",
         )
     grid = t[0] + step_s * np.arange(samples)
-    if not math.isclose(grid[-1], t[-1]):
+    if t[-1] - grid[-1] >= MIN_STEP_S * (1 - 1e-9):
         grid = np.append(grid, t[-1])
+    else:  # the last step would be shorter than a cycle's shortest: end the grid there
+        grid[-1] = t[-1] if samples > 1 else grid[-1]
     return make_cycle(name, grid, np.interp(grid, t, v), phases=phases, path=path, **meta)
 
 
