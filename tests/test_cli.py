@@ -257,7 +257,7 @@ def test_check_reports_a_bad_scenario_with_status_1(tmp_path, write):
     result = run("--check", bad, "--out", tmp_path / "out")
     assert result.exit_code == 1
     assert result.stderr == (
-        f"error: {bad}: vehicles[0].mass_kg: input should be greater than 0 (got -1)\n"
+        f"error: {bad}: vehicles[0].mass_kg: input should be greater than or equal to 1 (got -1)\n"
         "1 of 1 scenario(s) invalid\n"
     )
 

@@ -21,12 +21,12 @@ def not_regular(request, tmp_path):
     path = tmp_path / "input.csv"
     if request.param == "fifo":
         os.mkfifo(path)
-        return path, f"{path} is a FIFO (named pipe)"
+        return path, "is a FIFO (named pipe)"
     if request.param == "dev_zero":
         path.symlink_to("/dev/zero")
-        return path, "/dev/zero is a character device"
+        return path, "resolves to /dev/zero, which is a character device"
     path.mkdir()
-    return path, f"{path} is a folder"
+    return path, "is a folder"
 
 
 def test_check_regular_file_refuses_before_opening(not_regular):
@@ -68,7 +68,7 @@ def test_a_cycle_entry_that_is_a_fifo_is_refused(tmp_path, write):
         roadload.load_scenario(path)
     pipe = tmp_path / "pipe.csv"
     assert str(err.value) == (
-        f"{path}: cycles[0]: {pipe}: {pipe} is a FIFO (named pipe), not a regular file; "
+        f"{path}: cycles[0]: {pipe}: is a FIFO (named pipe), not a regular file; "
         "only regular files are read"
     )
 

@@ -120,7 +120,7 @@ def test_load_scenario_bad_files(tmp_path):
     (tmp_path / "latin1.yaml").write_bytes(b"scenario: caf\xe9\n")
     cases = {
         tmp_path / "missing.yaml": "file not found",
-        tmp_path: "is a folder, not a scenario file",
+        tmp_path: "is a folder, not a regular file; only regular files are read",
         tmp_path / "latin1.yaml": "not UTF-8 text (invalid continuation byte)",
     }
     for path, message in cases.items():

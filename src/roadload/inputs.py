@@ -48,9 +48,8 @@ def check_regular_file(path: str | Path, error: type[InputFileError] = InputFile
         raise error(path, None, f"cannot be read ({exc.strerror})") from None
     if not stat.S_ISREG(mode):
         kind = next((name for test, name in _KINDS if test(mode)), "not a regular file")
-        raise error(
-            path, None, f"{resolved} is {kind}, not a regular file; only regular files are read"
-        )
+        via = "" if resolved == path.absolute() else f"resolves to {resolved}, which "
+        raise error(path, None, f"{via}is {kind}, not a regular file; only regular files are read")
     return resolved
 
 
