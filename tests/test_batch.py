@@ -97,7 +97,8 @@ def test_an_invalid_first_file_does_not_claim_its_id(tmp_path):
     for jobs in ("1", "2"):
         result = run(first, second, "-o", tmp_path / f"out{jobs}", "-j", jobs, "-f", "csv", "-q")
         assert result.stderr == (
-            f"error: {first}: vehicles[0].mass_kg: input should be greater than or equal to 1 (got -1)\n"
+            f"error: {first}: vehicles[0].mass_kg: input should be greater than or equal to 1 "
+            "(got -1)\n"
             "1 of 2 scenario(s) failed\n"
         ), jobs
         assert (tmp_path / f"out{jobs}" / "test" / "summary.csv").is_file()
