@@ -54,11 +54,15 @@ def test_writes_the_tables_of_a_shipped_scenario(tmp_path):
     # missing reference values are null in JSON, empty in CSV
     assert doc["summary"][1]["reference_fuel_l_100km"] is None
     # off a terminal: no progress bar, one line per scenario written
+    head, *facts = result.stderr.splitlines()
     assert re.fullmatch(
         rf"paper-table1: 1 vehicle\(s\) x 5 cycle\(s\) = 5 run\(s\) -> "
-        rf"{re.escape(str(folder))} \(9 files, \d+\.\d s\)\n",
-        result.stderr,
+        rf"{re.escape(str(folder))} \(9 files, \d+\.\d s\)",
+        head,
     )
+    # then what was read, a line per cycle (the published WLTC: 1800 s, 23.266 km)
+    assert [f.split()[0] for f in facts] == list(summary["cycle"])
+    assert facts[0].split()[3:7] == ["1800", "s", "23.266", "km"]
     assert run(SCENARIOS / "paper_table1.yaml", "-o", tmp_path, "-f", "csv", "-q").stderr == ""
 
 

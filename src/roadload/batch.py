@@ -61,6 +61,8 @@ class Outcome:
     """(stream, text): ``"err"`` lines are errors and warnings, ``"out"`` the --check facts."""
     done: str = ""
     """What was written (scenario, runs, folder), when something was."""
+    facts: list[str] = field(default_factory=list)
+    """One line per cycle: what was read (duration, distance, top speed, extremes)."""
     files: int = 0
     """Files in the scenario's folder after the run (roadload's own hidden ones aside)."""
     seconds: float = 0.0
@@ -119,6 +121,7 @@ def _process(outcome: Outcome, options: BatchOptions, stage: Callable[[str], Non
     scenario = load_scenario(path)
     outcome.scenario_id = scenario.id
     facts = {c.name: c.facts() for c in scenario.cycles}
+    outcome.facts = [format_facts(name, f) for name, f in facts.items()]
     warnings = scenario_warnings(scenario, facts)
     for w in warnings:
         outcome.lines.append(("err", f"{'error' if options.strict else 'warning'}: {w}"))
@@ -138,7 +141,7 @@ def _process(outcome: Outcome, options: BatchOptions, stage: Callable[[str], Non
                 f"{len(warnings)} warning(s)",
             )
         )
-        outcome.lines += [("out", format_facts(name, f)) for name, f in facts.items()]
+        outcome.lines += [("out", line) for line in outcome.facts]
         failures = list(scenario.study_errors)
     else:
         stage("engine")
@@ -194,8 +197,22 @@ def _worker_init() -> None:
     pdf.WORKERS = 1  # the pool already uses every core; no second pool inside a worker
 
 
-def _in_worker(index, path, options, queue) -> Outcome:
+ENVIRONMENT = ("SOURCE_DATE_EPOCH",)
+"""Variables roadload reads, passed to each task: a pool's processes start from a server
+process whose environment is the one of its first use, not the caller's of now."""
+
+
+def _environment() -> dict[str, str | None]:
+    return {name: os.environ.get(name) for name in ENVIRONMENT}
+
+
+def _in_worker(index, path, options, queue, environment) -> Outcome:
     global _BUSY
+    for name, value in environment.items():
+        if value is None:
+            os.environ.pop(name, None)
+        else:
+            os.environ[name] = value
     _BUSY = True
     try:
         on_stage = (lambda i, s: queue.put((i, s))) if queue is not None else None
@@ -322,7 +339,8 @@ def _pooled(plan: _Plan, options, jobs, on_stage, done):
                 if i < 0:
                     done(plan.outcomes[-1 - i])
                 else:
-                    pending[pool.submit(_in_worker, i, plan.paths[i], options, queue)] = i
+                    task = (i, plan.paths[i], options, queue, _environment())
+                    pending[pool.submit(_in_worker, *task)] = i
             yield from plan.ready()
             if not pending:
                 if plan.waiting:  # only files behind a refused or failed one: go round again

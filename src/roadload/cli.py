@@ -219,6 +219,8 @@ class _Progress:
             self.echo(text, err=stream == "err")
         if outcome.done and self.lines:
             self.echo(f"{outcome.done} ({outcome.files} files, {outcome.seconds:.1f} s)", err=True)
+            for line in outcome.facts:  # what was read: a unit slip shows as a 3 km WLTC
+                self.echo(line, err=True)
 
     def close(self) -> None:
         if self.bar is not None:
