@@ -154,3 +154,28 @@ def test_a_file_in_the_scenarios_folder_is_quoted(outside):
         "are time_s, speed_kmh, speed_m_s, speed_mph, grade, grade_pct, elevation_m; a column "
         "you mean to leave out goes in the cycle's ignore_columns"
     )
+
+
+def test_a_scenario_nested_too_deeply_is_a_named_error(write):
+    # PyYAML recursed into a RecursionError that stopped the whole batch
+    path = write("deep.yaml", "scenario: [" + "[" * 5000 + "]" * 5000 + "]\n")
+    with pytest.raises(ScenarioError) as err:
+        roadload.load_scenario(path)
+    assert str(err.value) == (
+        f"{path}: not valid YAML here: nested too deeply (hundreds of levels)"
+    )
+
+
+def test_a_scenario_file_too_large_is_refused_unread(write, monkeypatch):
+    from roadload import yamlio
+
+    monkeypatch.setattr(yamlio, "MAX_YAML_BYTES", 100)
+    monkeypatch.setattr(roadload.scenario, "MAX_YAML_BYTES", 100)
+    path = write("big.yaml", "scenario: x\ndescription: '" + "y" * 200 + "'\n")
+    with pytest.raises(ScenarioError) as err:
+        roadload.load_scenario(path)
+    assert str(err.value) == (
+        f"{path}: the file has 228 bytes, more than the 100 a YAML file may have"
+    )
+    with pytest.raises(InputFileError):
+        yamlio.load_yaml_file(path)

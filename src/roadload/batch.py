@@ -169,7 +169,7 @@ def _peek(path: Path) -> tuple[str | None, float]:
     """A scenario file's id and a guess of its cost (vehicles x cycles), read cheaply."""
     try:
         raw = load_yaml_file(path)
-    except (RoadloadError, OSError):
+    except Exception:  # a guess only: the scenario's own run reports what is wrong
         return None, 0.0
     if not isinstance(raw, dict):
         return None, 0.0

@@ -53,6 +53,24 @@ def check_regular_file(path: str | Path, error: type[InputFileError] = InputFile
     return resolved
 
 
+def read_text(
+    path: str | Path,
+    max_bytes: int,
+    error: type[InputFileError] = InputFileError,
+    what: str = "a YAML file",
+) -> str:
+    """A regular file's UTF-8 text, refused unread (``error``) when larger than ``max_bytes``."""
+    resolved = check_regular_file(path, error)
+    size = resolved.stat().st_size
+    if size > max_bytes:
+        raise error(
+            Path(path),
+            None,
+            f"the file has {size:,} bytes, more than the {max_bytes:,} {what} may have",
+        )
+    return resolved.read_text(encoding="utf-8")
+
+
 def excerpt(text, limit: int = EXCERPT_CHARS) -> str:
     """At most ``limit`` characters of ``text``, control characters as '?', cut with '...'."""
     text = "".join(ch if ch.isprintable() else "?" for ch in str(text)[: limit + 1])

@@ -42,11 +42,11 @@ from . import cycles as cyc
 from . import equations as eq
 from .errors import InputFileError, ScenarioError, UnknownResultError
 from .fuels import BUILTIN_FUELS
-from .inputs import check_regular_file, is_inside
+from .inputs import is_inside, read_text
 from .output import safe_name
 from .problems import StudyFailure
 from .units import KM_PER_MILE, N_PER_LBF, SPEED_UNITS_TO_KMH
-from .yamlio import load_yaml_file, load_yaml_text
+from .yamlio import MAX_YAML_BYTES, load_yaml_file, load_yaml_text
 
 # strict: a YAML `true` or "1200" is not a number here (ints are accepted)
 Positive = Annotated[float, Field(gt=0, strict=True)]
@@ -1091,7 +1091,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise TypeError("load_scenario reads a file; pass a mapping to parse_scenario")
     path = Path(path)
     try:
-        text = check_regular_file(path).read_text(encoding="utf-8")
+        text = read_text(path, MAX_YAML_BYTES)
     except InputFileError as exc:
         raise ScenarioError(path, [(exc.where, exc.message)]) from None
     except FileNotFoundError:

@@ -12,7 +12,7 @@ from pathlib import Path
 import yaml
 
 from .errors import InputFileError
-from .inputs import check_regular_file
+from .inputs import read_text
 
 
 class DuplicateKeyError(yaml.constructor.ConstructorError):
@@ -42,10 +42,19 @@ class _UniqueKeySafeLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+MAX_YAML_BYTES = 16 * 2**20
+"""Largest YAML file read [bytes]: a scenario of thousands of vehicles is a few MB; a
+larger file is surely not a scenario (a 50 MB one took 23 s to be refused field by field)."""
+
+
 def load_yaml_text(text: str, path: str | Path | None = None):
     """Parse YAML text safely, refusing duplicate keys; errors name ``path``."""
     try:
         return yaml.load(text, Loader=_UniqueKeySafeLoader)  # noqa: S506 - a SafeLoader subclass
+    except RecursionError:  # PyYAML's composer recurses once per level of nesting
+        raise InputFileError(
+            path, None, "not valid YAML here: nested too deeply (hundreds of levels)"
+        ) from None
     except DuplicateKeyError as exc:
         line = exc.problem_mark.line + 1 if exc.problem_mark else None
         raise InputFileError(path, f"line {line}" if line else None, exc.problem) from None
@@ -61,7 +70,7 @@ def load_yaml_file(path: str | Path):
     is read (:func:`roadload.inputs.check_regular_file`)."""
     path = Path(path)
     try:
-        text = check_regular_file(path).read_text(encoding="utf-8")
+        text = read_text(path, MAX_YAML_BYTES)
     except FileNotFoundError:
         raise InputFileError(path, None, "file not found") from None
     except UnicodeDecodeError as exc:
