@@ -382,3 +382,29 @@ def test_the_papers_values_and_the_builtin_fuels_lie_within_the_limits():
         doc, _ = scenario_with("mass_kg", 1200)
         doc["vehicles"][0]["fuel"] = name
         roadload.parse_scenario(doc)
+
+
+def test_ids_that_a_spreadsheet_would_run_as_formulas_are_refused(tmp_path, write):
+    # CSV injection: summary.csv carries the ids, and Excel runs a cell '=...' or '@...'
+    text = scenario_yaml().replace("scenario: test", "scenario: '=HYPERLINK(1)'")
+    text = text.replace("id: ref-1200", "id: '@SUM(A1)'")
+    with pytest.raises(ScenarioError) as err:
+        roadload.parse_scenario(text, "s.yaml")
+    assert str(err.value) == (
+        "s.yaml:\n"
+        "  scenario: '=HYPERLINK(1)' starts with '=', which a spreadsheet opening the CSV "
+        "tables would run as a formula; start the id with a letter or a digit\n"
+        "  vehicles[0].id: '@SUM(A1)' starts with '@', which a spreadsheet opening the CSV "
+        "tables would run as a formula; start the id with a letter or a digit"
+    )
+    (tmp_path / "=1+1.csv").write_text("time_s,speed_kmh\n0,0\n10,36\n20,0\n")
+    path = write("c.yaml", scenario_yaml(cycles="['=1+1.csv']"))
+    with pytest.raises(ScenarioError) as err:
+        roadload.load_scenario(path)
+    assert str(err.value) == (
+        f"{path}: cycles[0]: cycle name '=1+1' starts with '=', which a spreadsheet opening "
+        "the CSV tables would run as a formula; start the id with a letter or a digit; give "
+        "the cycle a 'name:'"
+    )
+    named = write("n.yaml", scenario_yaml(cycles="[{file: '=1+1.csv', name: sum}]"))
+    assert roadload.load_scenario(named).cycles[0].name == "sum"

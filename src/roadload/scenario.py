@@ -28,6 +28,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 import yaml
 from pydantic import (
+    AfterValidator,
     BaseModel,
     ConfigDict,
     Field,
@@ -50,7 +51,29 @@ from .yamlio import MAX_YAML_BYTES, load_yaml_file, load_yaml_text
 
 # strict: a YAML `true` or "1200" is not a number here (ints are accepted)
 Positive = Annotated[float, Field(gt=0, strict=True)]
-Id = Annotated[str, Field(min_length=1, max_length=80)]
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+"""First characters that make a spreadsheet read a CSV cell as a formula (CSV injection):
+an id, which the CSV tables carry, must not start with one."""
+
+
+def formula_start_problem(text: str) -> str | None:
+    """Why ``text`` cannot be an id (it starts like a spreadsheet formula), or None."""
+    if text.startswith(FORMULA_STARTS):
+        return (
+            f"{text!r} starts with {text[0]!r}, which a spreadsheet opening the CSV tables would "
+            "run as a formula; start the id with a letter or a digit"
+        )
+    return None
+
+
+def _not_formula(text: str) -> str:
+    problem = formula_start_problem(text)
+    if problem:
+        raise PydanticCustomError("formula_start", problem)
+    return text
+
+
+Id = Annotated[str, Field(min_length=1, max_length=80), AfterValidator(_not_formula)]
 
 
 class _Strict(BaseModel):
@@ -670,7 +693,7 @@ def _pydantic_problems(err: ValidationError) -> list[tuple[str | None, str]]:
         elif e["type"] == "union_tag_not_found":
             tags = sorted(_UNION_TAGS.get(str(clean[-1]), []))
             msg = f"needs a 'model' key, one of {', '.join(tags)}"
-        elif e["type"] not in ("unknown_fuel", "missing", "value_error"):
+        elif e["type"] not in ("unknown_fuel", "missing", "value_error", "formula_start"):
             msg = f"{msg[0].lower()}{msg[1:]} (got {e['input']!r})"
         elif e["type"] == "value_error":
             msg = msg.removeprefix("Value error, ")
@@ -996,6 +1019,12 @@ def parse_scenario(
                 )
     problems += _name_collisions("vehicles", [v.id for v in spec.vehicles], ".id")
     problems += _name_collisions("cycles", names, "")
+    problems += [
+        (f"cycles[{i}]", f"cycle name {problem}; give the cycle a 'name:'")
+        for i, n in enumerate(names)
+        if (problem := formula_start_problem(n))
+        and not (isinstance(spec.cycles[i], CycleSpec) and spec.cycles[i].name)
+    ]
     seen_refs: dict[tuple[str, str], int] = {}
     for i, r in enumerate(spec.references):
         key = (r.vehicle, _cycle_key(r.cycle))
