@@ -435,3 +435,17 @@ def test_an_output_root_that_is_a_file_is_a_named_error(tmp_path):
         f"{tmp_path / 'out' / 'small'}: the folder cannot be made (Not a directory)"
     )
     assert (tmp_path / "out").read_text() == "not a folder"
+
+
+def test_a_folder_from_an_older_roadload_is_refused_with_the_reason(tmp_path):
+    path = write_small(tmp_path)
+    old = tmp_path / "out" / "small"
+    old.mkdir(parents=True)
+    (old / "summary.json").write_text('{"scenario": "small", "tool": {"name": "roadload"}}')
+    result = run(path, "-o", tmp_path / "out", "-f", "csv", "-q")
+    assert result.stderr == (
+        f"error: {old}: the folder exists and was not written by roadload (no {MANIFEST}; it "
+        "holds summary.json) (its summary.json is from a roadload older than 0.2, which kept "
+        "no manifest); choose another --out, or move the folder away\n"
+        "1 of 1 scenario(s) failed\n"
+    )

@@ -156,10 +156,24 @@ def check_target(target: Path, inputs: Iterable[Path]) -> None:
         foreign = sorted(n for n in os.listdir(target) if not is_own_name(n))
         if foreign:
             shown = ", ".join(foreign[:3]) + (", ..." if len(foreign) > 3 else "")
+            older = (
+                " (its summary.json is from a roadload older than 0.2, which kept no manifest)"
+                if _written_by_old_roadload(target)
+                else ""
+            )
             raise OutputError(
                 f"{target}: the folder exists and was not written by roadload (no {MANIFEST}; "
-                f"it holds {shown}); choose another --out, or move the folder away"
+                f"it holds {shown}){older}; choose another --out, or move the folder away"
             )
+
+
+def _written_by_old_roadload(folder: Path) -> bool:
+    """A folder an earlier roadload wrote whole: its summary.json names the tool."""
+    try:
+        doc = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+        return doc.get("tool", {}).get("name") == "roadload"
+    except (OSError, ValueError, AttributeError):
+        return False
 
 
 def _lock(target: Path):
