@@ -31,7 +31,7 @@ import numpy as np
 from . import resources
 from .errors import CycleError, InputFileError
 from .inputs import check_regular_file, excerpt, quoted
-from .units import SPEED_UNITS_TO_KMH
+from .units import SPEED_UNITS_TO_KMH, speed_m_s_from_kmh
 from .yamlio import load_yaml_file
 
 TIME_COLUMN = "time_s"
@@ -163,7 +163,7 @@ class CycleFacts:
 def cycle_facts(time_s: np.ndarray, speed_kmh: np.ndarray, grade: np.ndarray) -> CycleFacts:
     """:class:`CycleFacts` of a trace (time [s], speed [km/h], grade [-])."""
     t = np.asarray(time_s, dtype=float)
-    v = np.asarray(speed_kmh, dtype=float) / 3.6
+    v = speed_m_s_from_kmh(np.asarray(speed_kmh, dtype=float))
     dt = np.diff(t)
     accel = np.diff(v) / dt
     dist_m = float(np.sum((v[1:] + v[:-1]) / 2.0 * dt))
@@ -590,7 +590,7 @@ def grade_from_elevation(
         return f"row {rows[i] if rows is not None else i + 1}"
 
     t = np.asarray(time_s, dtype=float)
-    v = np.asarray(speed_kmh, dtype=float) / 3.6
+    v = speed_m_s_from_kmh(np.asarray(speed_kmh, dtype=float))
     h = np.asarray(elevation_m, dtype=float)
     dh = np.diff(h)
     dd = (v[1:] + v[:-1]) / 2.0 * np.diff(t)

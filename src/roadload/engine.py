@@ -24,6 +24,7 @@ from .cycles import Cycle
 from .parameters import constant_parameters, vehicle_parameters
 from .scenario import Constants, Vehicle
 from .summary import SUM_COLUMNS
+from .units import speed_m_s_from_kmh
 
 
 def discretisation_rules() -> list[str]:
@@ -68,7 +69,7 @@ def rotating_mass_factor(model: str, speed_kmh, params: dict):
 
 def kinematics(time_s: np.ndarray, speed_kmh: np.ndarray) -> dict[str, np.ndarray]:
     """dt, a, dd and cumulative distance of every row (row 0 opens the cycle)."""
-    speed_m_s = speed_kmh / 3.6
+    speed_m_s = speed_m_s_from_kmh(speed_kmh)
     dt_s = np.zeros_like(time_s)
     dt_s[1:] = np.diff(time_s)
     accel = np.zeros_like(time_s)

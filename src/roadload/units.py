@@ -26,8 +26,6 @@ KMH_PER_M_S = 3.6
 KM_PER_MILE = 1.609344
 """Kilometres in one international mile (exact)."""
 
-J_PER_MJ = 1.0e6
-
 N_PER_LBF = 4.4482216152605
 """Newtons in one pound-force (exact: 0.45359237 kg x 9.80665 m/s2)."""
 

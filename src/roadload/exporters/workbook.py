@@ -585,7 +585,6 @@ class _Formats:
         self.sub = wb.add_format({"italic": True, "font_color": "#555555"})
         self.wrap = wb.add_format({"text_wrap": True, "valign": "top"})
         self.input = wb.add_format({"bg_color": "#FFF2CC", "border": 1, "num_format": "General"})
-        self.input_text = wb.add_format({"bg_color": "#FFF2CC", "border": 1})
         self.link = wb.add_format({"font_color": "blue", "underline": 1})
         self._facts: dict[str, object] = {}
         self.warn = wb.add_format({"bold": True, "font_color": "#9C0006", "bg_color": "#FFC7CE"})
