@@ -35,16 +35,16 @@ EPOCH = "1700000000"  # 2023-11-14T22:13:20Z
 EPOCH_ISO = "2023-11-14T22:13:20Z"
 
 WEIRD_YAML = r"""
-scenario: "=weird"
+scenario: "weird="
 title: '=HYPERLINK("http://example.invalid","click")'
 description: "+1+2"
 cycles:
-  - name: "=cmd|' /C calc'!A0"
+  - name: "x=cmd|' /C calc'!A0"
     title: "@SUM(1,2)"
     breakpoints: [[0, 0], [10, 36], [25, 36], [40, 0], [45, 0]]
     phases:
-      - {name: "-2+3", start_s: 0, end_s: 25}
-      - {name: "+A1", start_s: 25, end_s: 45}
+      - {name: "p-2+3", start_s: 0, end_s: 25}
+      - {name: "p+A1", start_s: 25, end_s: 45}
   - name: "hill[1]"
     breakpoints: [[0, 0], [20, 50], [30, 50], [50, 0]]
 # (ids that would write the same report files, such as "x/y" and "x:y" or "Car" and
@@ -100,16 +100,15 @@ INJECTED = [
     '=HYPERLINK("http://example.invalid","click")',
     "+1+2",
     "@SUM(1,2)",
-    "-2+3",
-    "+A1",
     "=1+1",
     "-A1",
     "@fuel",
     '=WEBSERVICE("x")',
     "=evil()",
-    "=cmd|' /C calc'!A0",
 ]
-"""Text from WEIRD_YAML that a careless writer would turn into formulas."""
+"""Text from WEIRD_YAML that a careless writer would turn into formulas. (Ids that start
+like a formula are refused by the scenario loader, since the CSV tables carry them; see
+test_scenario.py. Free text, as here, may start so and stays text.)"""
 
 
 @pytest.fixture(scope="module")
@@ -314,7 +313,7 @@ def test_yaml_text_is_never_a_formula(written, recalculated):
     # no formula is the text, and none carries the text's functions
     for text in INJECTED:
         assert not any(f.lstrip("=") == text.lstrip("=") for f in formulas.values()), text
-    # (a sheet name in a formula is quoted text: 'car =cmd|'' /C calc''!A0'!A6)
+    # (a sheet name in a formula is quoted text: 'car x=cmd|'' /C calc''!A0'!A6)
     code = [re.sub(r"'(?:[^']|'')*'!", "", f) for f in formulas.values()]
     assert any("SUM(" in f for f in code)
     for word in ("HYPERLINK", "WEBSERVICE", "evil", "cmd"):
