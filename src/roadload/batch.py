@@ -23,7 +23,7 @@ from .errors import RoadloadError
 from .plausibility import scenario_warnings
 from .report import FORMATS, preflight, write_report
 from .run import run_scenario
-from .scenario import load_scenario, output_key
+from .scenario import Scenario, load_scenario, output_key
 from .yamlio import load_yaml_file
 
 StageCallback = Callable[[int, str], None]
@@ -95,27 +95,36 @@ def process_scenario(
         _process(outcome, options, lambda s: stage(index, s))
     except KeyboardInterrupt:
         outcome.interrupted = True
-    except RoadloadError as exc:
-        outcome.lines.append(("err", f"error: {exc}"))
-    except Exception as exc:  # a bug: say so, keep going with the others
-        outcome.lines.append(
-            (
-                "err",
-                f"error: {path}: internal error {type(exc).__name__}: {exc} (a bug in roadload: "
-                "please report it with the scenario"
-                + ("" if options.debug else "; --debug prints the traceback")
-                + ")",
-            )
-        )
-        if options.debug:
-            outcome.lines.append(("err", traceback.format_exc().rstrip()))
+    except Exception as exc:
+        outcome.lines += error_lines(outcome.path, exc, options.debug)
     outcome.seconds = time.perf_counter() - start
     return outcome
 
 
-def _process(outcome: Outcome, options: BatchOptions, stage: Callable[[str], None]) -> None:
+def error_lines(path: Path | str, exc: Exception, debug: bool) -> list[tuple[str, str]]:
+    """The lines a scenario's failure prints: a RoadloadError as it is, anything else as a
+    bug (with its traceback under ``debug``; call it in the ``except`` block)."""
+    if isinstance(exc, RoadloadError):
+        return [("err", f"error: {exc}")]
+    lines = [
+        (
+            "err",
+            f"error: {path}: internal error {type(exc).__name__}: {exc} (a bug in roadload: "
+            "please report it with the scenario"
+            + ("" if debug else "; --debug prints the traceback")
+            + ")",
+        )
+    ]
+    if debug:
+        lines.append(("err", traceback.format_exc().rstrip()))
+    return lines
+
+
+def admit(outcome: Outcome, options: BatchOptions) -> Scenario | None:
+    """Load and validate the outcome's file, note its warnings and check its folder (cheap,
+    before any work); the scenario, or None when ``--strict`` refuses it. Raises a
+    :class:`RoadloadError` for bad input."""
     path = outcome.path
-    stage("load")
     scenario = load_scenario(path)
     outcome.scenario_id = scenario.id
     facts = {c.name: c.facts() for c in scenario.cycles}
@@ -126,7 +135,7 @@ def _process(outcome: Outcome, options: BatchOptions, stage: Callable[[str], Non
         outcome.lines.append(
             ("err", f"error: {path}: {len(warnings)} warning(s) and --strict; not written")
         )
-        return
+        return None
     preflight(scenario, options.out, options.formats)
     if options.check:
         n = len(scenario.studies)
@@ -139,22 +148,40 @@ def _process(outcome: Outcome, options: BatchOptions, stage: Callable[[str], Non
             )
         )
         outcome.lines += [("out", format_facts(name, f)) for name, f in facts.items()]
-        failures = list(scenario.study_errors)
-    else:
-        stage("engine")
-        result = run_scenario(scenario)
-        folder = write_report(result, options.out, options.formats, on_format=stage)
-        failures = result.failed_studies
-        outcome.files = sum(
-            1 for p in folder.rglob("*") if p.is_file() and not p.name.startswith(".")
-        )
-        outcome.done = (
-            f"{scenario.id}: {len(scenario.vehicles)} vehicle(s) x {len(scenario.cycles)} "
-            f"cycle(s) = {len(result.tables)} run(s) -> {folder}"
-        )
+    return scenario
+
+
+def written(
+    outcome: Outcome, scenario: Scenario, runs: int, folder: Path, failures: Sequence[str]
+) -> None:
+    """Mark the outcome written: what went where, and the studies that failed."""
+    outcome.files = sum(1 for p in folder.rglob("*") if p.is_file() and not p.name.startswith("."))
+    outcome.done = (
+        f"{scenario.id}: {len(scenario.vehicles)} vehicle(s) x {len(scenario.cycles)} "
+        f"cycle(s) = {runs} run(s) -> {folder}"
+    )
+    checked(outcome, failures)
+
+
+def checked(outcome: Outcome, failures: Sequence[str]) -> None:
+    """Mark the outcome done (written, or with ``--check`` valid), with its failed studies."""
     outcome.lines += [("err", f"error: {failure}") for failure in failures]
     outcome.failed_studies = len(failures)
     outcome.ok = True
+
+
+def _process(outcome: Outcome, options: BatchOptions, stage: Callable[[str], None]) -> None:
+    stage("load")
+    scenario = admit(outcome, options)
+    if scenario is None:
+        return
+    if options.check:
+        checked(outcome, [str(f) for f in scenario.study_errors])
+        return
+    stage("engine")
+    result = run_scenario(scenario)
+    folder = write_report(result, options.out, options.formats, on_format=stage)
+    written(outcome, scenario, len(result.tables), folder, [str(f) for f in result.failed_studies])
 
 
 # --------------------------------------------------------------------------
@@ -350,4 +377,13 @@ def _pooled(plan: _Plan, options, jobs, on_stage, done):
             manager.shutdown()
 
 
-__all__ = ["BatchOptions", "Outcome", "process_scenario", "run_batch", "usable_cores"]
+__all__ = [
+    "BatchOptions",
+    "Outcome",
+    "admit",
+    "error_lines",
+    "process_scenario",
+    "run_batch",
+    "usable_cores",
+    "written",
+]

@@ -13,7 +13,7 @@ from . import __version__
 from .errors import InputFileError, UsageError
 from .exporters.tables import write_tables
 from .output import safe_name
-from .reportdir import check_target, open_folder
+from .reportdir import ReportFolder, check_target, open_folder
 from .run import ScenarioResult
 from .scenario import Scenario, sha256_of
 
@@ -60,7 +60,11 @@ def report_context(result: ScenarioResult) -> dict:
     ``file`` as shown, relative to the scenario's folder; ``path`` to read it)
     and ``build_time`` (an aware datetime, from SOURCE_DATE_EPOCH when set).
     """
-    scenario = result.scenario
+    return scenario_context(result.scenario)
+
+
+def scenario_context(scenario: Scenario) -> dict:
+    """:func:`report_context` before the run: it needs only the scenario's files."""
     base = scenario.path.parent if scenario.path else Path.cwd()
     inputs = []
     for f in scenario.input_files:
@@ -140,24 +144,54 @@ def write_report(
     ``on_format`` is told of each format as its writing starts (for progress).
     """
     formats = normalise_formats(formats)
-    target = target_folder(out_root, result.scenario.id)
     context = report_context(result)
-    inputs = result.scenario.input_files
-    with open_folder(target, result.scenario.id, inputs) as folder:
+    with open_report_folder(result.scenario, out_root) as folder:
         context["stale"] = folder.stale(formats, context["inputs"], context["version"])
         with folder.stage() as stage:
-            produced: dict[str, list[str]] = {}
-            for fmt in formats:
-                if on_format is not None:
-                    on_format(fmt)
-                before = _files_below(stage)
-                _exporters()[fmt](result, stage, context)
-                produced[fmt] = sorted(_files_below(stage) - before)
-            run = {
-                "built": context["build_time"].isoformat(),
-                "tool_version": context["version"],
-                "formats": list(formats),
-                "inputs": [{"file": i["file"], "sha256": i["sha256"]} for i in context["inputs"]],
-            }
-            folder.commit(stage, produced, _run_id(context, formats), run)
-    return target
+            produced = build_files(result, stage, formats, context, on_format)
+            commit_files(folder, stage, produced, context, formats)
+    return folder.target
+
+
+def open_report_folder(scenario: Scenario, out_root: str | Path):
+    """The scenario's report folder, checked, created if need be and locked (a context
+    manager yielding a :class:`~roadload.reportdir.ReportFolder`)."""
+    return open_folder(target_folder(out_root, scenario.id), scenario.id, scenario.input_files)
+
+
+def build_files(
+    result: ScenarioResult,
+    dest: Path,
+    formats: Sequence[str],
+    context: dict,
+    on_format: Callable[[str], None] | None = None,
+) -> dict[str, list[str]]:
+    """Run each format's exporter into the folder ``dest``; the relative names each wrote.
+
+    ``context`` is :func:`report_context`'s, with ``stale`` from the report folder.
+    """
+    produced: dict[str, list[str]] = {}
+    for fmt in formats:
+        if on_format is not None:
+            on_format(fmt)
+        before = _files_below(dest)
+        _exporters()[fmt](result, dest, context)
+        produced[fmt] = sorted(_files_below(dest) - before)
+    return produced
+
+
+def commit_files(
+    folder: ReportFolder,
+    stage: Path,
+    produced: dict[str, list[str]],
+    context: dict,
+    formats: Sequence[str],
+) -> None:
+    """Move the files :func:`build_files` staged into place, as one run of the manifest."""
+    run = {
+        "built": context["build_time"].isoformat(),
+        "tool_version": context["version"],
+        "formats": list(formats),
+        "inputs": [{"file": i["file"], "sha256": i["sha256"]} for i in context["inputs"]],
+    }
+    folder.commit(stage, produced, _run_id(context, formats), run)
