@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from . import __version__
+from . import __version__, cluster
 from . import cycles as cyc
 from .batch import BatchOptions, Outcome, run_batch, usable_cores
 from .report import FORMATS
@@ -118,6 +118,15 @@ def _list_cycles(ctx: click.Context, _param, value):
     f"({usable_cores()} here); 1 runs them one after another in this process.",
 )
 @click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    default=None,
+    help="Run the batch on the Dask cluster whose scheduler is at ADDRESS "
+    "(tcp://host:8786): its workers run the scenarios and build the files, this process "
+    "writes the folders. The inputs must be on a file system the workers share, at the "
+    f"same paths. Needs: {cluster.INSTALL_HINT}",
+)
+@click.option(
     "--check",
     is_flag=True,
     help="Validate every scenario and print its cycles' facts and warnings; write nothing.",
@@ -147,6 +156,7 @@ def main(
     out: Path,
     formats: tuple[str, ...],
     jobs: int | None,
+    scheduler: str | None,
     check: bool,
     strict: bool,
     quiet: bool,
@@ -161,17 +171,23 @@ def main(
     files = expand_paths(scenarios)
     if not files:
         raise click.UsageError("no scenario files found in " + ", ".join(scenarios))
+    if scheduler is not None and jobs is not None:
+        raise click.UsageError(
+            "-j/--jobs and --scheduler exclude each other: the cluster's workers run the scenarios"
+        )
     options = BatchOptions(out, formats or FORMATS, check, strict, debug)
     progress = _Progress(len(files), bar=not quiet and stderr_is_terminal(), lines=not quiet)
     tally = {"failed": 0, "studies": 0, "done": 0}
+    on_stage = progress.stage if progress.bar else None
     try:
-        for outcome in run_batch(
-            files,
-            options,
-            jobs=jobs or usable_cores(),
-            on_stage=progress.stage if progress.bar else None,
-            on_done=progress.finished,
-        ):
+        if scheduler is None:
+            jobs = jobs or usable_cores()
+            outcomes = run_batch(files, options, jobs, on_stage, progress.finished)
+        else:
+            outcomes = cluster.run_on_cluster(
+                scheduler, files, options, on_stage, progress.finished
+            )
+        for outcome in outcomes:
             progress.show(outcome)
             tally["done"] += 1
             tally["failed"] += not outcome.ok
@@ -184,6 +200,10 @@ def main(
             err=True,
         )
         sys.exit(EXIT_INTERRUPTED)
+    except cluster.ClusterError as exc:  # the cluster cannot be used at all
+        progress.close()
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(EXIT_USAGE if isinstance(exc, cluster.ClusterUnavailable) else EXIT_FAILED)
     progress.close()
     sys.exit(_finish(tally, len(files), check))
 

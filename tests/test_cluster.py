@@ -1,0 +1,243 @@
+"""Batches on a Dask cluster (--scheduler): the same folders and messages as a local run.
+
+The cluster is a real ``distributed.LocalCluster`` (a scheduler and two worker
+processes under nannies, on 127.0.0.1 only), started once for the module.
+Every test is bounded in time by an alarm.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+from click.testing import CliRunner
+
+from _problem_scenario import ONLY_FAILING, problem_text
+from conftest import scenario_yaml
+from roadload import cluster as cluster_mod
+from roadload.cli import main
+from roadload.reportdir import MANIFEST, sha256_file
+
+distributed = pytest.importorskip("distributed")  # in the test extra: present in CI
+
+EPOCH = "1700000000"
+TEST_SECONDS = 75
+"""No test of this module may take longer (the alarm fails it, the fixtures clean up)."""
+
+
+class _Overtime(Exception):
+    pass
+
+
+@pytest.fixture(autouse=True)
+def time_limit():
+    def overtime(_signum, _frame):
+        raise _Overtime(f"a cluster test took more than {TEST_SECONDS} s")
+
+    previous = signal.signal(signal.SIGALRM, overtime)
+    signal.alarm(TEST_SECONDS)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A local cluster and a client of the test's own (to watch and kill workers)."""
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            timeout="30s",
+        ) as local,
+        distributed.Client(local, timeout="30s", set_as_default=False) as client,
+    ):
+        client.wait_for_workers(2, timeout=30)
+        yield local, client
+
+
+def run(*args):
+    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+def tree(folder):
+    """Every file below ``folder`` but roadload's hidden ones (relative path -> bytes)."""
+    return {
+        p.relative_to(folder).as_posix(): p.read_bytes()
+        for p in folder.rglob("*")
+        if p.is_file() and not p.name.startswith(".")
+    }
+
+
+def scenario_files(folder, masses, cycles="[nedc, us06]"):
+    folder.mkdir(parents=True, exist_ok=True)
+    files = []
+    for k, mass in enumerate(masses):
+        path = folder / f"s{k}.yaml"
+        text = scenario_yaml(cycles=cycles).replace("scenario: test", f"scenario: s{k}")
+        path.write_text(text.replace("mass_kg: 1200", f"mass_kg: {mass}"))
+        files.append(path)
+    return files
+
+
+def assert_complete(folder):
+    """The folder holds no staging folder, and its manifest names every file, unchanged."""
+    assert not list(folder.glob(".roadload-stage-*")), folder
+    manifest = json.loads((folder / MANIFEST).read_text())
+    assert manifest["pending"] is None
+    for name, entry in manifest["files"].items():
+        assert sha256_file(folder / name) == entry["sha256"], name
+    assert set(manifest["files"]) == set(tree(folder)) - {MANIFEST}
+
+
+def test_a_cluster_writes_what_a_serial_run_writes_byte_for_byte(cluster, tmp_path, monkeypatch):
+    local, _ = cluster
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", EPOCH)
+    monkeypatch.chdir(tmp_path)  # relative paths: the workers have another working folder
+    s0, s1 = scenario_files(tmp_path / "in", (1200, 1400))
+    bad = tmp_path / "in" / "bad.yaml"
+    bad.write_text(
+        scenario_yaml()
+        .replace("scenario: test", "scenario: bad")
+        .replace("drag_coefficient: 0.30", "drag_coefficient: fast")
+    )
+    problems = tmp_path / "in" / "problems.yaml"
+    problems.write_text(problem_text())
+    files = [p.relative_to(tmp_path) for p in (s0, bad, problems, s1)]
+    serial = run(*files, "-o", "j1", "-j", "1", "-q")
+    remote = run(*files, "-o", "dask", "--scheduler", local.scheduler_address, "-q")
+    assert remote.exit_code == serial.exit_code == 1
+    # the same errors, warnings, failed studies and tally, named by the files as given
+    assert remote.stderr == serial.stderr
+    assert remote.stdout == serial.stdout == ""
+    assert f"error: {files[1]}: vehicles[0].drag_coefficient: input should be a valid number" in (
+        remote.stderr
+    )
+    assert f"error: {files[2]}: studies[0] (mass-sweep)" in remote.stderr
+    assert remote.stderr.endswith("1 of 4 scenario(s) failed\n")
+    assert sorted(p.name for p in (tmp_path / "dask").iterdir()) == ["problems", "s0", "s1"]
+    for sid in ("s0", "s1", "problems"):
+        assert tree(tmp_path / "dask" / sid) == tree(tmp_path / "j1" / sid), sid
+        assert_complete(tmp_path / "dask" / sid)
+
+
+def test_a_failed_study_on_a_cluster_exits_3_as_a_local_run(cluster, tmp_path):
+    local, _ = cluster
+    path = tmp_path / "problems.yaml"
+    path.write_text(problem_text(ONLY_FAILING))
+    serial = run(path, "-o", tmp_path / "j1", "-j", "1", "-f", "csv")
+    remote = run(path, "-o", tmp_path / "dask", "--scheduler", local.scheduler_address, "-f", "csv")
+    assert remote.exit_code == serial.exit_code == 3
+    lines = remote.stderr.splitlines()
+    assert lines[-1] == "1 of 1 scenario(s) written with failed studies"
+    assert lines[-2].startswith(
+        f"problems: 1 vehicle(s) x 1 cycle(s) = 1 run(s) -> {tmp_path / 'dask' / 'problems'} "
+        "(5 files, "
+    )
+    # the line per scenario carries its seconds, which differ; everything else is the same
+    assert lines[:-2] == serial.stderr.splitlines()[:-2]
+    assert f"error: {path}: studies[0] (mass-sweep): field: " in remote.stderr
+
+
+def test_a_worker_killed_mid_batch_loses_no_scenario(cluster, tmp_path):
+    local, client = cluster
+    files = scenario_files(tmp_path, (1200, 1300, 1400))
+    pids = client.run(os.getpid)
+    killed: list[str] = []
+
+    def executing(dask_worker):
+        return [str(ts.key) for ts in dask_worker.state.executing]
+
+    def kill_a_busy_worker():
+        deadline = time.monotonic() + 40
+        while time.monotonic() < deadline and not killed:
+            for address, keys in client.run(executing).items():
+                if any(k.startswith("export_task") for k in keys):
+                    time.sleep(0.5)  # well inside the export (a PDF takes seconds)
+                    os.kill(pids[address], signal.SIGKILL)
+                    killed.append(address)
+                    return
+            time.sleep(0.1)
+
+    killer = threading.Thread(target=kill_a_busy_worker, daemon=True)
+    killer.start()
+    result = run(*files, "-o", tmp_path / "out", "--scheduler", local.scheduler_address, "-q")
+    killer.join(timeout=5)
+    assert killed, "no worker was busy with an export"
+    assert result.exit_code == 0, result.stderr
+    assert result.stderr == ""
+    for sid in ("s0", "s1", "s2"):
+        folder = tmp_path / "out" / sid
+        assert_complete(folder)
+        assert {"summary.csv", f"{sid}.pdf", f"{sid}.xlsx"} <= set(tree(folder)), sid
+    client.wait_for_workers(2, timeout=30)  # the nanny started a new worker
+    assert pids[killed[0]] not in client.run(os.getpid).values()
+
+
+def test_without_dask_the_option_says_how_to_install_it(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml())
+    result = run(path, "-o", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:8786")
+    assert result.exit_code == 2
+    assert result.stderr == (
+        "error: --scheduler needs the packages dask and distributed, which are not installed; "
+        "install them with: pip install 'roadload[cluster]'\n"
+    )
+    assert not (tmp_path / "out").exists()
+
+
+def test_dask_is_not_imported_unless_the_option_is_used():
+    code = (
+        "import sys, roadload.cli, roadload.cluster, roadload.batch; "
+        "print(sorted(m for m in ('dask', 'distributed') if m in sys.modules))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True
+    )
+    assert out.stdout == "[]\n"
+
+
+def test_an_unreachable_scheduler_is_an_error(tmp_path, monkeypatch):
+    monkeypatch.setattr(cluster_mod, "CONNECT_TIMEOUT_S", 0.5)
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml())
+    address = "tcp://127.0.0.1:1"  # nothing listens on port 1
+    result = run(path, "-o", tmp_path / "out", "--scheduler", address)
+    assert result.exit_code == 1
+    assert result.stderr.startswith(
+        f"error: cannot reach the Dask scheduler at {address} within 0.5 s ("
+    )
+    assert result.stderr.endswith("); is `dask scheduler` running there?\n")
+    assert not (tmp_path / "out").exists()
+
+
+def test_jobs_and_scheduler_exclude_each_other(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml())
+    result = run(path, "-j", "2", "--scheduler", "tcp://127.0.0.1:8786")
+    assert result.exit_code == 2
+    assert result.stderr.endswith(
+        "Error: -j/--jobs and --scheduler exclude each other: the cluster's workers run the "
+        "scenarios\n"
+    )
+
+
+def test_check_with_a_scheduler_needs_no_cluster(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml())
+    remote = run("--check", path, "--scheduler", "tcp://127.0.0.1:1")
+    local = run("--check", path)
+    assert remote.exit_code == local.exit_code == 0
+    assert remote.stdout == local.stdout and remote.stdout.startswith(f"test ({path}): ")
