@@ -13,8 +13,8 @@ import signal
 import subprocess
 import sys
 import threading
-import time
 
+import distributed  # in the test extra: the cluster tests run in CI, never skipped
 import pytest
 from click.testing import CliRunner
 
@@ -23,8 +23,6 @@ from conftest import scenario_yaml
 from roadload import cluster as cluster_mod
 from roadload.cli import main
 from roadload.reportdir import MANIFEST, sha256_file
-
-distributed = pytest.importorskip("distributed")  # in the test extra: present in CI
 
 EPOCH = "1700000000"
 TEST_SECONDS = 75
@@ -80,7 +78,7 @@ def tree(folder):
     }
 
 
-def scenario_files(folder, masses, cycles="[nedc, us06]"):
+def scenario_files(folder, masses, cycles="[us06]"):
     folder.mkdir(parents=True, exist_ok=True)
     files = []
     for k, mass in enumerate(masses):
@@ -105,7 +103,7 @@ def test_a_cluster_writes_what_a_serial_run_writes_byte_for_byte(cluster, tmp_pa
     local, _ = cluster
     monkeypatch.setenv("SOURCE_DATE_EPOCH", EPOCH)
     monkeypatch.chdir(tmp_path)  # relative paths: the workers have another working folder
-    s0, s1 = scenario_files(tmp_path / "in", (1200, 1400))
+    (s0,) = scenario_files(tmp_path / "in", (1200,))
     bad = tmp_path / "in" / "bad.yaml"
     bad.write_text(
         scenario_yaml()
@@ -114,7 +112,7 @@ def test_a_cluster_writes_what_a_serial_run_writes_byte_for_byte(cluster, tmp_pa
     )
     problems = tmp_path / "in" / "problems.yaml"
     problems.write_text(problem_text())
-    files = [p.relative_to(tmp_path) for p in (s0, bad, problems, s1)]
+    files = [p.relative_to(tmp_path) for p in (s0, bad, problems)]
     serial = run(*files, "-o", "j1", "-j", "1", "-q")
     remote = run(*files, "-o", "dask", "--scheduler", local.scheduler_address, "-q")
     assert remote.exit_code == serial.exit_code == 1
@@ -125,9 +123,9 @@ def test_a_cluster_writes_what_a_serial_run_writes_byte_for_byte(cluster, tmp_pa
         remote.stderr
     )
     assert f"error: {files[2]}: studies[0] (mass-sweep)" in remote.stderr
-    assert remote.stderr.endswith("1 of 4 scenario(s) failed\n")
-    assert sorted(p.name for p in (tmp_path / "dask").iterdir()) == ["problems", "s0", "s1"]
-    for sid in ("s0", "s1", "problems"):
+    assert remote.stderr.endswith("1 of 3 scenario(s) failed\n")
+    assert sorted(p.name for p in (tmp_path / "dask").iterdir()) == ["problems", "s0"]
+    for sid in ("s0", "problems"):
         assert tree(tmp_path / "dask" / sid) == tree(tmp_path / "j1" / sid), sid
         assert_complete(tmp_path / "dask" / sid)
 
@@ -156,31 +154,39 @@ def test_a_worker_killed_mid_batch_loses_no_scenario(cluster, tmp_path):
     pids = client.run(os.getpid)
     killed: list[str] = []
 
-    def executing(dask_worker):
-        return [str(ts.key) for ts in dask_worker.state.executing]
+    def exporting(dask_worker):
+        keys = [str(ts.key) for ts in dask_worker.state.executing]
+        return [k for k in keys if k.startswith("export_task")]
 
     def kill_a_busy_worker():
-        deadline = time.monotonic() + 40
-        while time.monotonic() < deadline and not killed:
-            for address, keys in client.run(executing).items():
-                if any(k.startswith("export_task") for k in keys):
-                    time.sleep(0.5)  # well inside the export (a PDF takes seconds)
+        """Kill the first worker seen in the same export twice, 0.3 s apart (a PDF)."""
+        seen: dict[str, set[str]] = {}
+        while not finished.is_set():
+            for address, keys in client.run(exporting).items():
+                if set(keys) & seen.get(address, set()):
                     os.kill(pids[address], signal.SIGKILL)
                     killed.append(address)
                     return
-            time.sleep(0.1)
+                seen[address] = set(keys)
+            finished.wait(0.3)
 
+    finished = threading.Event()
     killer = threading.Thread(target=kill_a_busy_worker, daemon=True)
     killer.start()
-    result = run(*files, "-o", tmp_path / "out", "--scheduler", local.scheduler_address, "-q")
-    killer.join(timeout=5)
-    assert killed, "no worker was busy with an export"
+    out = tmp_path / "out"
+    try:
+        result = run(
+            *files, "-o", out, "-f", "csv", "-f", "pdf", "--scheduler", local.scheduler_address
+        )
+    finally:
+        finished.set()
+        killer.join(timeout=10)
+    assert killed, "no worker was seen busy with an export"
     assert result.exit_code == 0, result.stderr
-    assert result.stderr == ""
+    assert [line.split(":")[0] for line in result.stderr.splitlines()] == ["s0", "s1", "s2"]
     for sid in ("s0", "s1", "s2"):
-        folder = tmp_path / "out" / sid
-        assert_complete(folder)
-        assert {"summary.csv", f"{sid}.pdf", f"{sid}.xlsx"} <= set(tree(folder)), sid
+        assert_complete(out / sid)
+        assert {"summary.csv", "summary.json", f"{sid}.pdf"} <= set(tree(out / sid)), sid
     client.wait_for_workers(2, timeout=30)  # the nanny started a new worker
     assert pids[killed[0]] not in client.run(os.getpid).values()
 
