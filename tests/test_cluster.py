@@ -128,6 +128,14 @@ def test_a_cluster_writes_what_a_serial_run_writes_byte_for_byte(cluster, tmp_pa
     for sid in ("s0", "problems"):
         assert tree(tmp_path / "dask" / sid) == tree(tmp_path / "j1" / sid), sid
         assert_complete(tmp_path / "dask" / sid)
+    # another mass, only the tables: the workbook and the PDF are stale, in both the same
+    s0.write_text(s0.read_text().replace("mass_kg: 1200", "mass_kg: 1250"))
+    serial = run(files[0], "-o", "j1", "-j", "1", "-f", "csv", "-q")
+    remote = run(files[0], "-o", "dask", "-f", "csv", "--scheduler", local.scheduler_address)
+    assert remote.exit_code == serial.exit_code == 0
+    assert tree(tmp_path / "dask" / "s0") == tree(tmp_path / "j1" / "s0")
+    stale = json.loads((tmp_path / "dask" / "s0" / "summary.json").read_text())["stale"]
+    assert sorted(entry["format"] for entry in stale) == ["pdf", "xlsx"]
 
 
 def test_a_failed_study_on_a_cluster_exits_3_as_a_local_run(cluster, tmp_path):
@@ -247,3 +255,48 @@ def test_check_with_a_scheduler_needs_no_cluster(tmp_path):
     local = run("--check", path)
     assert remote.exit_code == local.exit_code == 0
     assert remote.stdout == local.stdout and remote.stdout.startswith(f"test ({path}): ")
+
+
+# -- what a worker refuses (the task functions, called here as a worker would) ---------
+
+
+def test_a_worker_without_the_clients_folder_refuses_the_scenario(tmp_path):
+    failed = cluster_mod.run_task(str(tmp_path / "elsewhere"), "s.yaml", [], debug=False)
+    assert failed.lines == [
+        (
+            "err",
+            f"error: s.yaml: the worker (not a worker) cannot enter the client's working folder "
+            f"{tmp_path / 'elsewhere'} (No such file or directory); the inputs must be on a file "
+            "system the workers share, at the same paths",
+        )
+    ]
+
+
+def test_a_worker_refuses_inputs_that_differ_from_the_clients(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml())
+    failed = cluster_mod.run_task(str(tmp_path), "s.yaml", ["0" * 64], debug=False)
+    assert failed.lines == [
+        (
+            "err",
+            "error: s.yaml: the worker (not a worker) reads s.yaml with other content than the "
+            "client (its SHA-256 differs); the inputs must be on a file system the workers "
+            "share, at the same paths",
+        )
+    ]
+    missing = cluster_mod.run_task(str(tmp_path), "gone.yaml", [], debug=False)
+    assert missing.lines == [
+        (
+            "err",
+            f"error: gone.yaml: not found on the worker (not a worker) (in {tmp_path}); the "
+            "inputs must be on a file system the workers share, at the same paths",
+        )
+    ]
+
+
+def test_a_run_that_failed_on_a_worker_is_passed_on_by_every_export(tmp_path):
+    failed = cluster_mod.run_task(str(tmp_path), "gone.yaml", [], debug=False)
+    context = {"inputs": [], "version": "0", "build_time": None}
+    assert cluster_mod.export_task(failed, "csv", context, str(tmp_path), "gone.yaml", False) is (
+        failed
+    )

@@ -248,7 +248,7 @@ def run_batch(
     staging) and raises KeyboardInterrupt.
     """
     paths = [Path(p) for p in paths]
-    plan = _Plan(paths)
+    plan = Plan(paths)
     done = on_done or (lambda _o: None)
     if jobs <= 1 or len(paths) <= 1:
         for i in range(len(paths)):
@@ -265,7 +265,7 @@ def run_batch(
     yield from _pooled(plan, options, jobs, on_stage, done)
 
 
-class _Plan:
+class Plan:
     """Which file runs when: the largest first, one file at a time per output folder."""
 
     def __init__(self, paths: list[Path]):
@@ -332,7 +332,7 @@ class _Plan:
             self.next_index += 1
 
 
-def _pooled(plan: _Plan, options, jobs, on_stage, done):
+def _pooled(plan: Plan, options, jobs, on_stage, done):
     method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
     ctx = multiprocessing.get_context(method)
     if method == "forkserver":

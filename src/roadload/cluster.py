@@ -41,11 +41,21 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
-from .batch import BatchOptions, Outcome, StageCallback, _Plan, admit, error_lines, written
+from .batch import (
+    BatchOptions,
+    Outcome,
+    Plan,
+    StageCallback,
+    admit,
+    error_lines,
+    run_batch,
+    written,
+)
 from .errors import RoadloadError
 from .output import atomic_write_bytes
 from .report import build_files, commit_files, open_report_folder, scenario_context
-from .scenario import load_scenario, sha256_of
+from .reportdir import ReportFolder
+from .scenario import Scenario, load_scenario, sha256_of
 
 INSTALL_HINT = "pip install 'roadload[cluster]'"
 CONNECT_TIMEOUT_S = 10.0
@@ -203,8 +213,8 @@ class _InFlight:
     """A scenario whose files are being built: its locked folder and its tasks."""
 
     outcome: Outcome
-    scenario: object
-    folder: object
+    scenario: Scenario
+    folder: ReportFolder
     context: dict
     exits: contextlib.ExitStack
     run: object
@@ -219,7 +229,7 @@ class _ClusterBatch:
     def __init__(self, client, paths, options: BatchOptions, on_stage, on_done):
         self.client = client
         self.options = options
-        self.plan = _Plan(list(paths))
+        self.plan = Plan(list(paths))
         self.stage = on_stage or (lambda _i, _s: None)
         self.done = on_done or (lambda _o: None)
         self.flying: dict[int, _InFlight] = {}
@@ -278,20 +288,15 @@ class _ClusterBatch:
         self.stage(i, "load")
         exits = contextlib.ExitStack()
         try:
-            scenario = admit(outcome, self.options)
-            if scenario is None:
-                raise _NotWritten
-            context = scenario_context(scenario)
-            folder = exits.enter_context(open_report_folder(scenario, self.options.out))
-            formats = self.options.formats
-            context["stale"] = folder.stale(formats, context["inputs"], context["version"])
-        except _NotWritten:
-            exits.close()
-            return self._end(outcome, start)
+            opened = self._open(outcome, exits)
         except Exception as exc:
-            exits.close()
             outcome.lines += error_lines(outcome.path, exc, self.options.debug)
-            return self._end(outcome, start)
+            opened = None
+        if opened is None:
+            exits.close()
+            self._end(outcome, start)
+            return None
+        scenario, folder, context = opened
         self.stage(i, "engine")
         given, debug, cwd = str(outcome.path), self.options.debug, os.getcwd()
         digests = [item["sha256"] for item in context["inputs"]]
@@ -301,6 +306,18 @@ class _ClusterBatch:
             for fmt in self.options.formats
         ]
         return _InFlight(outcome, scenario, folder, context, exits, run, exports, start)
+
+    def _open(self, outcome: Outcome, exits: contextlib.ExitStack):
+        """Admit the file and lock its folder (held by ``exits``): (scenario, folder, context
+        with ``stale``), or None when ``--strict`` refuses it. Raises for bad input."""
+        scenario = admit(outcome, self.options)
+        if scenario is None:
+            return None
+        context = scenario_context(scenario)
+        folder = exits.enter_context(open_report_folder(scenario, self.options.out))
+        formats = self.options.formats
+        context["stale"] = folder.stale(formats, context["inputs"], context["version"])
+        return scenario, folder, context
 
     def _end(self, outcome: Outcome, start: float) -> None:
         outcome.seconds = time.perf_counter() - start
@@ -358,10 +375,6 @@ class _ClusterBatch:
         written(flight.outcome, flight.scenario, first.runs, flight.folder.target, first.failures)
 
 
-class _NotWritten(Exception):
-    """Admission refused the scenario (``--strict``); its lines say why."""
-
-
 def stage_files(stage: Path, files: dict[str, bytes]) -> list[str]:
     """Write a worker's files into the staging folder; their names, sorted."""
     for name in files:
@@ -388,8 +401,6 @@ def run_on_cluster(
     """
     if options.check:
         import_distributed()
-        from .batch import run_batch
-
         return run_batch(paths, options, 1, on_stage, on_done)
     client = connect(address)
     return _closing(client, _ClusterBatch(client, paths, options, on_stage, on_done).run())
