@@ -13,6 +13,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 
 import distributed  # in the test extra: the cluster tests run in CI, never skipped
 import pytest
@@ -197,6 +198,31 @@ def test_a_worker_killed_mid_batch_loses_no_scenario(cluster, tmp_path):
         assert {"summary.csv", "summary.json", f"{sid}.pdf"} <= set(tree(out / sid)), sid
     client.wait_for_workers(2, timeout=30)  # the nanny started a new worker
     assert pids[killed[0]] not in client.run(os.getpid).values()
+
+
+def test_ctrl_c_on_the_client_leaves_no_partial_folder(cluster, tmp_path):
+    local, _ = cluster
+    files = scenario_files(tmp_path, (1200, 1300, 1400))
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "roadload", *map(str, files), "-o", str(out)]
+        + ["--scheduler", local.scheduler_address],
+        stderr=subprocess.PIPE,
+        env={**os.environ, "PYTHONWARNINGS": "ignore"},
+    )
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and len(list(out.glob("s*"))) < 2:
+            time.sleep(0.05)  # two scenarios in flight: their folders are open and locked
+        proc.send_signal(signal.SIGINT)
+        err = proc.communicate(timeout=30)[1].decode()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert err.endswith("no partial file was left\n"), err
+    assert not out.exists() or not list(out.iterdir())  # nothing had been committed yet
 
 
 def test_without_dask_the_option_says_how_to_install_it(tmp_path, monkeypatch):

@@ -260,8 +260,8 @@ class _ClusterBatch:
                 for i in [i for i, f in self.flying.items() if f.ready()]:
                     self._finish(self.flying.pop(i))
             yield from self.plan.ready()
-        finally:
-            for flight in self.flying.values():
+        finally:  # the last opened first: the first may have created the output root
+            for flight in reversed(list(self.flying.values())):
                 self.client.cancel([flight.run, *flight.exports])
                 flight.exits.close()
 
