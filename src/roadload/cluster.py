@@ -20,11 +20,12 @@ Workers read the inputs (the scenario file, cycle files, reference series)
 at the paths the client was given, a relative one in the client's working
 folder: the inputs must be on a file system the workers share, at the same
 paths; a worker that finds a different file there refuses it (the SHA-256
-differs). A worker process runs one roadload task at a time (the working folder
-and matplotlib's settings belong to the process): start workers with
-``--nthreads 1`` and as many ``--nworkers`` as cores. Outputs come back to the client: they
-need no shared file system. A task whose worker dies is run again on another
-worker (Dask's rule); nothing reaches the folder before every file is back.
+differs). Outputs come back to the client: they need no shared file system.
+A worker process runs one roadload task at a time (the working folder and
+matplotlib's settings belong to the process): start workers with
+``--nthreads 1`` and as many ``--nworkers`` as cores. A task whose worker dies
+is run again on another worker (Dask's rule); nothing reaches the folder before
+every file is back.
 
 ``dask`` and ``distributed`` are optional: they are imported only here, when a
 batch goes to a cluster (``pip install 'roadload[cluster]'``).
@@ -327,7 +328,9 @@ class _ClusterBatch:
     def _wait(self) -> None:
         from distributed import wait
 
-        futures = [f for flight in self.flying.values() for f in flight.exports]
+        futures = [f for flight in self.flying.values() for f in flight.exports if not f.done()]
+        if not futures:
+            return
         try:
             with self.client.as_current():
                 wait(futures, timeout=0.5, return_when="FIRST_COMPLETED")
