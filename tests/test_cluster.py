@@ -157,6 +157,21 @@ def test_a_failed_study_on_a_cluster_exits_3_as_a_local_run(cluster, tmp_path):
     assert f"error: {path}: studies[0] (mass-sweep): field: " in remote.stderr
 
 
+def test_the_same_id_twice_on_a_cluster_is_refused_as_in_a_local_run(cluster, tmp_path):
+    local, _ = cluster
+    first = tmp_path / "a.yaml"
+    first.write_text(scenario_yaml(cycles="[us06]"))
+    second = tmp_path / "b.yaml"
+    second.write_text(scenario_yaml(cycles="[us06]").replace("mass_kg: 1200", "mass_kg: 1500"))
+    address = local.scheduler_address
+    result = run(first, second, "-o", tmp_path / "out", "-f", "csv", "-q", "--scheduler", address)
+    assert result.exit_code == 1
+    assert result.stderr == (
+        f"error: {second}: scenario: id 'test' writes the same folder as {first} in this run; "
+        "not written\n1 of 2 scenario(s) failed\n"
+    )
+
+
 def test_a_worker_killed_mid_batch_loses_no_scenario(cluster, tmp_path):
     local, client = cluster
     files = scenario_files(tmp_path, (1200, 1300, 1400))

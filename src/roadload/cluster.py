@@ -56,6 +56,7 @@ from .errors import RoadloadError
 from .output import atomic_write_bytes
 from .report import build_files, commit_files, open_report_folder, scenario_context
 from .reportdir import ReportFolder
+from .run import run_scenario
 from .scenario import Scenario, load_scenario, sha256_of
 
 INSTALL_HINT = "pip install 'roadload[cluster]'"
@@ -175,8 +176,6 @@ def run_task(cwd: str, given: str, digests: Sequence[str], debug: bool):
                     f"{given}: not found on the worker {_worker_address()} (in {cwd}); the "
                     "inputs must be on a file system the workers share, at the same paths"
                 )
-            from .run import run_scenario
-
             scenario = load_scenario(given)
             _check_inputs(scenario, given, digests)
             return run_scenario(scenario)
@@ -189,9 +188,10 @@ def export_task(result, fmt: str, context: dict, cwd: str, given: str, debug: bo
     if isinstance(result, _Failed):
         return result
     try:
-        from .exporters import pdf
+        if fmt == "pdf":
+            from .exporters import pdf  # heavy import, only when asked for
 
-        pdf.WORKERS = 1  # the cluster's workers are the parallelism; no pool inside a task
+            pdf.WORKERS = 1  # the cluster's workers are the parallelism; no pool in a task
         with (
             _in_client_folder(cwd, given),
             tempfile.TemporaryDirectory(prefix="roadload-") as tmp,
