@@ -1,16 +1,7 @@
 """The per-interval engine: a drive cycle and a vehicle -> the paper's table.
 
-Discretisation (the same in the workbook's formulas, see :mod:`columns`):
-
-* row 0 opens the cycle: dt = 0, a = 0, no distance and no work;
-* for i >= 1: dt_i = t_i - t_(i-1), a_i = (v_i - v_(i-1)) / dt_i and
-  dd_i = (v_i + v_(i-1)) / 2 * dt_i (trapezoid);
-* the forces of row i use the speed at its end, v_i (f_r and gamma too);
-* W_r = R_r dd sgn(v_i) (Eq. 12), W_a = R_a dd (Eq. 13), W_g = R_g dd,
-  W_i = m gamma a dd (Eq. 14), W = their sum (Eq. 16);
-* traction work max(W, 0) is what the powertrain supplies and gives the fuel
-  (Eq. 15); recoverable work max(-W, 0) is what braking could harvest
-  (Eq. 19) and gives the hybrid's saving (Eq. 20).
+The discretisation is :data:`DISCRETISATION_RULES` (the same in the workbook's
+formulas, see :mod:`columns`; the workbook and the PDF print the rules).
 """
 
 from __future__ import annotations
@@ -26,20 +17,24 @@ from .scenario import Constants, Vehicle
 from .summary import SUM_COLUMNS
 from .units import speed_m_s_from_kmh
 
+DISCRETISATION_RULES: tuple[str, ...] = (
+    "row 0 opens the cycle: dt = 0, a = 0, no distance and no work;",
+    "for i >= 1: dt_i = t_i - t_(i-1), a_i = (v_i - v_(i-1)) / dt_i and "
+    "dd_i = (v_i + v_(i-1)) / 2 * dt_i (trapezoid);",
+    "the forces of row i use the speed at its end, v_i (f_r and gamma too);",
+    "W_r = R_r dd sgn(v_i) (Eq. 12), W_a = R_a dd (Eq. 13), W_g = R_g dd, "
+    "W_i = m gamma a dd (Eq. 14), W = their sum (Eq. 16);",
+    "traction work max(W, 0) is what the powertrain supplies and gives the fuel (Eq. 15); "
+    "recoverable work max(-W, 0) is what braking could harvest (Eq. 19) and gives the "
+    "hybrid's saving (Eq. 20).",
+)
+"""The discretisation conventions, one sentence each: written once, here, as data;
+the workbook's About sheet and the PDF's method section print them."""
+
 
 def discretisation_rules() -> list[str]:
-    """The discretisation conventions, one sentence each, as this module's docstring states them.
-
-    The workbook and the PDF print these, so the rules are written once, here.
-    """
-    rules: list[str] = []
-    for line in (__doc__ or "").splitlines():
-        text = line.strip()
-        if text.startswith("* "):
-            rules.append(text[2:])
-        elif text and rules and line.startswith("  "):
-            rules[-1] += " " + text
-    return rules
+    """:data:`DISCRETISATION_RULES` as a list."""
+    return list(DISCRETISATION_RULES)
 
 
 def rolling_resistance_coefficient(model: str, speed_kmh, params: dict):

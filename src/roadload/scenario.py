@@ -575,6 +575,8 @@ class Scenario:
         path: Path | None,
         text: str,
         base_dir: Path | None = None,
+        studies: Sequence[tuple[int, Study]] = (),
+        study_errors: Sequence[StudyFailure] = (),
     ):
         self.spec = spec
         self.id = spec.scenario
@@ -588,9 +590,9 @@ class Scenario:
         """The scenario as YAML text (a mapping's YAML dump): the PDF attaches it."""
         self.base_dir = base_dir or (path.parent if path else Path.cwd())
         """Where relative cycle and reference files are found."""
-        self.studies: list[tuple[int, Study]] = []
+        self.studies: tuple[tuple[int, Study], ...] = tuple(studies)
         """Valid studies with their index in the file."""
-        self.study_errors: list[StudyFailure] = []
+        self.study_errors: tuple[StudyFailure, ...] = tuple(study_errors)
         """The studies that failed validation (the rest still runs)."""
 
     @property
@@ -659,7 +661,7 @@ _UNION_TAGS = {
 }
 
 
-def _pydantic_problems(err: ValidationError) -> list[tuple[str | None, str]]:
+def pydantic_problems(err: ValidationError) -> list[tuple[str | None, str]]:
     problems = []
     errors = err.errors()
     # A list item may be a string or a mapping (cycles): when it is a mapping, the
@@ -997,7 +999,7 @@ def parse_scenario(
     try:
         spec = ScenarioFile.model_validate(raw)
     except ValidationError as err:
-        raise ScenarioError(path, _pydantic_problems(err)) from None
+        raise ScenarioError(path, pydantic_problems(err)) from None
 
     loaded = [_load_cycle(entry, i, base, path) for i, entry in enumerate(spec.cycles)]
     loaded = _tell_apart(list(spec.cycles), loaded, base)
@@ -1055,9 +1057,8 @@ def parse_scenario(
             )
     if problems:
         raise ScenarioError(path, problems)
-    scenario = Scenario(spec, loaded, path, text, base)
-    _validate_studies(scenario, spec.studies)
-    return scenario
+    studies, failures = _validate_studies(spec.studies, path)
+    return Scenario(spec, loaded, path, text, base, studies, failures)
 
 
 _STUDY_ADAPTER = TypeAdapter(Study)
@@ -1068,19 +1069,24 @@ def study_label(index: int, raw) -> str:
     return f"studies[{index}]" + (f" ({sid})" if isinstance(sid, str) else "")
 
 
-def _validate_studies(scenario: Scenario, raws: list) -> None:
+def _validate_studies(
+    raws: list, path: Path | None
+) -> tuple[list[tuple[int, Study]], list[StudyFailure]]:
+    """The valid studies (with their index in the file) and the failures, one by one."""
     seen: set[str] = set()
+    studies: list[tuple[int, Study]] = []
+    failures: list[StudyFailure] = []
 
     def fail(i, raw, field, message):
         get = raw.get if isinstance(raw, dict) else (lambda _k, _d=None: None)
         sid, kind = get("id"), get("kind")
-        scenario.study_errors.append(
+        failures.append(
             StudyFailure(
                 index=i,
                 id=sid if isinstance(sid, str) else None,
                 kind=kind if isinstance(kind, str) else None,
                 title=str(get("title") or ""),
-                file=scenario.path,
+                file=path,
                 field=field,
                 message=message,
             )
@@ -1098,7 +1104,7 @@ def _validate_studies(scenario: Scenario, raws: list) -> None:
         try:
             study = _STUDY_ADAPTER.validate_python(raw)
         except ValidationError as err:
-            for where, msg in _pydantic_problems(err):
+            for where, msg in pydantic_problems(err):
                 if where and where.split(".")[0] in STUDY_KINDS:
                     where = where.partition(".")[2]  # drop the union's tag from the path
                 fail(i, raw, where or None, msg)
@@ -1107,7 +1113,8 @@ def _validate_studies(scenario: Scenario, raws: list) -> None:
             fail(i, raw, "id", "another study has this id, or one that writes the same files")
             continue
         seen.add(output_key(study.id))
-        scenario.studies.append((i, study))
+        studies.append((i, study))
+    return studies, failures
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -34,7 +34,7 @@ from .scenario import (
     StaticKineticRolling,
     SweepStudy,
     Vehicle,
-    _pydantic_problems,
+    pydantic_problems,
 )
 from .summary import figures_from_sums, totals
 from .units import split_unit
@@ -188,7 +188,7 @@ def _validated(scenario, index, study, vehicle, field, value):
     try:
         return with_field(vehicle, scenario.constants, field, value)
     except ValidationError as err:
-        where, msg = _pydantic_problems(err)[0]
+        where, msg = pydantic_problems(err)[0]
         raise StudyError(
             scenario,
             index,
@@ -429,7 +429,7 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy):
                 study,
                 "published_value",
                 f"{_number(study.published_value)} is not a value of {field}: "
-                + _pydantic_problems(err)[0][1],
+                + pydantic_problems(err)[0][1],
             ) from None
 
     if isinstance(study.target, float | int):
