@@ -23,7 +23,8 @@ from _problem_scenario import ONLY_FAILING, problem_text
 from conftest import scenario_yaml
 from roadload import cluster as cluster_mod
 from roadload.cli import main
-from roadload.reportdir import MANIFEST, sha256_file
+from roadload.inputs import sha256_of
+from roadload.reportdir import MANIFEST
 
 EPOCH = "1700000000"
 TEST_SECONDS = 75
@@ -96,7 +97,7 @@ def assert_complete(folder):
     manifest = json.loads((folder / MANIFEST).read_text())
     assert manifest["pending"] is None
     for name, entry in manifest["files"].items():
-        assert sha256_file(folder / name) == entry["sha256"], name
+        assert sha256_of(folder / name) == entry["sha256"], name
     assert set(manifest["files"]) == set(tree(folder)) - {MANIFEST}
 
 

@@ -17,7 +17,8 @@ import roadload
 from conftest import scenario_yaml
 from roadload.cli import main
 from roadload.errors import OutputError, UsageError
-from roadload.reportdir import MANIFEST, STAGE_PREFIX, is_own_name, open_folder, sha256_file
+from roadload.inputs import sha256_of
+from roadload.reportdir import MANIFEST, STAGE_PREFIX, is_own_name, open_folder
 
 # A small scenario: two vehicles on a short modal cycle, so that a run takes milliseconds.
 SMALL = """scenario: small
@@ -81,9 +82,9 @@ def test_formats_written_one_after_another_all_stay(tmp_path):
     assert len(runs) == 2 and set(manifest["runs"]) == runs
     for entry in manifest["runs"].values():
         assert entry["inputs"][0]["file"] == "small.yaml"
-        assert entry["inputs"][0]["sha256"] == sha256_file(tmp_path / "small.yaml")
+        assert entry["inputs"][0]["sha256"] == sha256_of(tmp_path / "small.yaml")
     for name, entry in manifest["files"].items():
-        assert sha256_file(out / "small" / name) == entry["sha256"], name
+        assert sha256_of(out / "small" / name) == entry["sha256"], name
     assert manifest["pending"] is None
 
 
@@ -303,7 +304,7 @@ def test_two_processes_at_once_never_mix(tmp_path):
         manifest = json.loads((out / "small" / MANIFEST).read_text())
         assert len({e["run"] for e in manifest["files"].values()}) == 1  # one run's files
         for name, entry in manifest["files"].items():
-            assert sha256_file(out / "small" / name) == entry["sha256"]
+            assert sha256_of(out / "small" / name) == entry["sha256"]
 
 
 # -- SIGKILL at every step ------------------------------------------------------
@@ -392,7 +393,7 @@ def test_a_kill_at_any_step_leaves_complete_files_of_one_run(tmp_path, monkeypat
             for name, entry in manifest["files"].items():
                 path = folder / name
                 assert path.is_file(), (mode, k, name)  # the manifest never names a missing file
-                assert sha256_file(path) in (entry["sha256"], pending.get(name, {}).get("sha256"))
+                assert sha256_of(path) in (entry["sha256"], pending.get(name, {}).get("sha256"))
             # the next run finishes or cleans up whatever the kill left
             _write_in_process(scenario, out)
             after = files_of(folder)

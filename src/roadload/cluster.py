@@ -53,11 +53,12 @@ from .batch import (
     written,
 )
 from .errors import RoadloadError
+from .inputs import sha256_of
 from .output import atomic_write_bytes
 from .report import build_files, commit_files, open_report_folder, scenario_context
 from .reportdir import ReportFolder
 from .run import run_scenario
-from .scenario import Scenario, load_scenario, sha256_of
+from .scenario import Scenario, load_scenario
 
 INSTALL_HINT = "pip install 'roadload[cluster]'"
 CONNECT_TIMEOUT_S = 10.0

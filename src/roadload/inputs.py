@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 import stat
 from pathlib import Path
@@ -51,6 +52,15 @@ def check_regular_file(path: str | Path, error: type[InputFileError] = InputFile
         via = "" if resolved == path.absolute() else f"resolves to {resolved}, which "
         raise error(path, None, f"{via}is {kind}, not a regular file; only regular files are read")
     return resolved
+
+
+def sha256_of(path: str | Path) -> str:
+    """The SHA-256 of a file's bytes, hex: how reports and manifests name an input or output."""
+    h = hashlib.sha256()
+    with Path(path).open("rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 16), b""):
+            h.update(chunk)
+    return h.hexdigest()
 
 
 def read_text(

@@ -12,10 +12,11 @@ from pathlib import Path
 from . import __version__
 from .errors import InputFileError, UsageError
 from .exporters.tables import write_tables
+from .inputs import sha256_of
 from .output import safe_name
 from .reportdir import ReportFolder, check_target, open_folder
 from .run import ScenarioResult
-from .scenario import Scenario, sha256_of
+from .scenario import Scenario
 
 Exporter = Callable[[ScenarioResult, Path, dict], list[Path]]
 

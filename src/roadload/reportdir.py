@@ -33,7 +33,6 @@ manifest never names a missing or partial file.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import json
 import os
 import shutil
@@ -43,6 +42,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import OutputError
+from .inputs import sha256_of
 from .output import atomic_write_text, chmod_default
 
 MANIFEST = "roadload-manifest.json"
@@ -54,14 +54,6 @@ STAGE_PREFIX = ".roadload-stage-"
 MANIFEST_VERSION = 1
 
 _OWN_NAMES = (MANIFEST, LOCK)
-
-
-def sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with Path(path).open("rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 16), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def is_own_name(name: str) -> bool:
@@ -204,7 +196,7 @@ class ReportFolder:
         path = self.target / name
         if entry is None or not path.is_file() or path.is_symlink():
             return False
-        return sha256_file(path) == entry["sha256"]
+        return sha256_of(path) == entry["sha256"]
 
     def stale(self, formats: Sequence[str], inputs: list[dict], version: str) -> list[dict]:
         """Files of other formats built from other inputs (or another tool version)."""
@@ -261,7 +253,7 @@ class ReportFolder:
             for name in names:
                 staged = stage / name
                 new_files[name] = {
-                    "sha256": sha256_file(staged),
+                    "sha256": sha256_of(staged),
                     "bytes": staged.stat().st_size,
                     "format": fmt,
                     "run": run_id,
@@ -336,7 +328,7 @@ class ReportFolder:
         m.dirs += p.get("dirs", [])  # the folders the commit created (listed in the journal)
         for name, entry in p["retire"].items():
             path = self.target / name
-            if path.is_file() and not path.is_symlink() and sha256_file(path) == entry["sha256"]:
+            if path.is_file() and not path.is_symlink() and sha256_of(path) == entry["sha256"]:
                 os.unlink(path)
             # a retired file that somebody changed is theirs now: left where it is
         m.files.update(p["files"])

@@ -17,7 +17,6 @@ from __future__ import annotations
 import dataclasses
 import datetime
 import difflib
-import hashlib
 import itertools
 import numbers
 from collections.abc import Mapping, Sequence
@@ -628,14 +627,6 @@ class Scenario:
         return f"Scenario({self.id!r}, vehicles={len(self.vehicles)}, cycles={len(self.cycles)})"
 
 
-def sha256_of(path: Path) -> str:
-    h = hashlib.sha256()
-    with Path(path).open("rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 16), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
 def _cycle_key(name: str) -> str:
     return cyc.canonical_name(name) or name
 
@@ -1154,5 +1145,4 @@ __all__ = [
     "load_scenario",
     "load_yaml_file",
     "parse_scenario",
-    "sha256_of",
 ]
