@@ -1,73 +1,151 @@
-"""Time the PDF report of the paper's Table 1 scenario, split into its three steps.
+"""CPU time of the PDF reports of the shipped scenarios, split into their steps.
 
-    python benchmarks/bench_pdf.py [--repeat N] [--scenario PATH]
+    python benchmarks/bench_pdf.py [--repeat N] [--baseline SRC] [--workers N] [SCENARIO ...]
 
-Prints the seconds spent drawing the figures (serial and with 2 worker
-processes), rendering the templates and laying out / writing the PDF with
-WeasyPrint, the best of N runs each (the machine is shared: the minimum is
-the least disturbed measurement). The target is under 15 s in total.
+Each repeat builds every scenario's PDF in a fresh process, one after the
+other, as ``report scenarios/ -j 1`` does (so what a process keeps from one
+scenario to the next counts, and nothing is kept from a previous repeat).
+The measure is CPU time, user + system, of the process and of the figure
+workers it forks (the machine is shared: wall time would measure the
+neighbours). The steps are those of :func:`roadload.exporters.pdf.build_pdf`:
+``figures`` (assembling the content and drawing it with matplotlib),
+``templating`` (jinja2) and ``weasyprint`` (layout and PDF writing); the
+engine's run is not counted.
+
+``--baseline SRC`` runs the same measurement with another checkout's
+``src`` folder first on ``PYTHONPATH`` (e.g. a worktree of the starting
+commit), the two interleaved repeat by repeat, and prints both side by
+side with the median of the repeats.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import resource
 import statistics
-import time
+import subprocess
+import sys
 from pathlib import Path
 
-import roadload
-from roadload.exporters import figures, pdf
-from roadload.report import report_context
-
 ROOT = Path(__file__).resolve().parents[1]
-TARGET_S = 15.0
+STEPS = ("figures", "templating", "weasyprint", "total")
+
+
+def _cpu() -> float:
+    """User + system CPU seconds of this process and of its waited-for children."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def _child(paths: list[str], workers: int | None) -> None:
+    """Build each scenario's PDF in this process; print one JSON line per scenario.
+
+    The steps repeat :func:`build_pdf`'s, timed one by one; the bytes are
+    checked against ``build_pdf`` once at the end, so the steps cannot drift
+    from what the report does.
+    """
+    import roadload
+    from roadload.exporters import figures, pdf
+    from roadload.report import report_context
+
+    workers = pdf.WORKERS if workers is None else workers
+    last = None
+    for path in paths:
+        result = roadload.run_scenario(roadload.load_scenario(path))
+        context = report_context(result)
+        t0 = _cpu()
+        ctx, refs = pdf.document(result, context)
+        for ref, svg in zip(refs, figures.draw_all([r.job for r in refs], workers), strict=True):
+            ref.uri = pdf._svg_uri(svg)
+        t1 = _cpu()
+        embedded = pdf.attachments(result, context)
+        ctx["attachments"] = [
+            {"name": e.name, "description": e.description, "size": len(e.data), "sha256": e.sha256}
+            for e in embedded
+        ]
+        html = pdf.render_html(ctx)
+        t2 = _cpu()
+        data = pdf.html_to_pdf(html, embedded, context["build_time"])
+        t3 = _cpu()
+        row = {"figures": t1 - t0, "templating": t2 - t1, "weasyprint": t3 - t2, "total": t3 - t0}
+        print(json.dumps({"scenario": result.scenario.id, "size": len(data), **row}), flush=True)
+        last = (result, context, data)
+    result, context, data = last
+    if pdf.build_pdf(result, context, workers=workers) != data:
+        raise SystemExit("the timed steps do not give build_pdf's bytes")
+
+
+def _run(src: Path, paths: list[Path], workers: int | None) -> dict[str, dict]:
+    """One repeat: a fresh process with ``src`` first on PYTHONPATH."""
+    env = {**os.environ, "PYTHONPATH": str(src), "SOURCE_DATE_EPOCH": "1700000000"}
+    env.setdefault("PYTHONWARNINGS", "ignore")
+    cmd = [sys.executable, __file__, "--child", *map(str, paths)]
+    if workers is not None:
+        cmd += ["--workers", str(workers)]
+    out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout
+    rows = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
+    return {r.pop("scenario"): r for r in rows}
+
+
+def _table(results: dict[str, list[dict[str, dict]]]) -> None:
+    """Median CPU seconds per scenario and step, one column group per code version."""
+    labels = list(results)
+    scenarios = list(results[labels[0]][0])
+    med = {
+        label: {
+            s: {k: statistics.median(rep[s][k] for rep in reps) for k in STEPS} for s in scenarios
+        }
+        for label, reps in results.items()
+    }
+    for label in labels:
+        med[label]["TOTAL"] = {k: sum(med[label][s][k] for s in scenarios) for k in STEPS}
+    head = "".join(f" | {label}: figures  jinja2  weasy   total" for label in labels)
+    print(f"{'scenario':26s}{head}" + (" | ratio" if len(labels) == 2 else ""))
+    for s in [*scenarios, "TOTAL"]:
+        cells = "".join(
+            f" | {' ' * (len(label) + 2)}"
+            + "".join(f"{med[label][s][k]:7.2f} " for k in STEPS)[:-1]
+            for label in labels
+        )
+        ratio = ""
+        if len(labels) == 2:
+            ratio = f" | {med[labels[0]][s]['total'] / med[labels[1]][s]['total']:5.2f}x"
+        print(f"{s:26s}{cells}{ratio}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenarios", nargs="*", type=Path)
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--scenario", type=Path, default=ROOT / "scenarios" / "paper_table1.yaml")
+    parser.add_argument("--baseline", type=Path, help="another checkout's src folder")
+    parser.add_argument("--workers", type=int, help="figure processes (default pdf.WORKERS)")
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
-    os.environ.setdefault("SOURCE_DATE_EPOCH", "1700000000")
+    paths = args.scenarios or sorted((ROOT / "scenarios").glob("*.yaml"))
+    if args.child:
+        _child([str(p) for p in paths], args.workers)
+        return
 
-    start = time.perf_counter()
-    result = roadload.run_scenario(roadload.load_scenario(args.scenario))
-    context = report_context(result)
-    print(f"scenario {result.scenario.id}: engine {time.perf_counter() - start:.2f} s")
-
-    _, refs = pdf.document(result, context)
-    jobs = [r.job for r in refs]
-    print(f"{len(jobs)} figures and equations to draw")
-    draw = {}
-    for workers in (1, 2):
-        runs = []
-        for _ in range(args.repeat):
-            t0 = time.perf_counter()
-            figures.draw_all(jobs, workers=workers)
-            runs.append(time.perf_counter() - t0)
-        draw[workers] = min(runs)
-        print(
-            f"figures, {workers} process(es): best {min(runs):.2f} s, "
-            f"median {statistics.median(runs):.2f} s"
-        )
-    print(f"parallel speed-up of the figures: {draw[1] / draw[2]:.2f}x")
-
-    steps = {"figures": [], "templating": [], "weasyprint": [], "total": []}
-    sizes = set()
-    for _ in range(args.repeat):
-        timings: dict = {}
-        data = pdf.build_pdf(result, context, timings=timings)
-        sizes.add(len(data))
-        for k in steps:
-            steps[k].append(timings[k])
-    print(f"whole report (workers={pdf.WORKERS}), best of {args.repeat}:")
-    for k, runs in steps.items():
-        print(f"  {k:10s} {min(runs):6.2f} s   (median {statistics.median(runs):.2f} s)")
-    print(f"  PDF size {sorted(sizes)} bytes; identical every run: {len(sizes) == 1}")
-    best = min(steps["total"])
-    verdict = "within" if best < TARGET_S else "OVER"
-    print(f"total {best:.2f} s: {verdict} the {TARGET_S:.0f} s target")
+    versions = {"new": ROOT / "src"}
+    if args.baseline:
+        versions = {"base": args.baseline.resolve(), **versions}
+    results: dict[str, list] = {label: [] for label in versions}
+    sizes: dict[str, set] = {label: set() for label in versions}
+    for r in range(args.repeat):
+        order = list(versions) if r % 2 == 0 else list(reversed(versions))
+        for label in order:
+            rows = _run(versions[label], paths, args.workers)
+            results[label].append(rows)
+            sizes[label].add(tuple(row["size"] for row in rows.values()))
+            total = sum(row["total"] for row in rows.values())
+            print(f"repeat {r + 1} {label}: {total:.1f} CPU s", flush=True)
+    print(f"CPU seconds, median of {args.repeat} (figures = matplotlib, weasy = WeasyPrint):")
+    _table(results)
+    for label, s in sizes.items():
+        print(f"{label}: PDF sizes the same every repeat: {len(s) == 1}")
 
 
 if __name__ == "__main__":
