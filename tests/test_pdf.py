@@ -24,6 +24,7 @@ import pytest
 
 import roadload
 from _problem_scenario import ONLY_FAILING, STALE, problem_result
+from conftest import scenario_yaml
 from roadload.exporters import pdf as pdf_exporter
 from roadload.report import report_context, write_report
 from roadload.run import StudyResult
@@ -162,6 +163,50 @@ def test_two_processes_build_identical_bytes(paper_pdfs):
     a, b = (p.read_bytes() for p in paper_pdfs)
     assert a[:8] == b"%PDF-1.7"
     assert a == b
+
+
+ORDER_B_VEHICLE = """
+  - id: other
+    mass_kg: 1500
+    drag_coefficient: 0.33
+    frontal_area_m2: 2.3
+    rotating_masses: {model: gear_ratio, overall_ratio: 11}
+    rolling_resistance: {model: static_kinetic}
+    engine_efficiency: 0.26
+    driveline_efficiency: 0.9
+    recovery_efficiency: 0.6
+    fuel: E10
+"""
+
+
+def _build(path: Path, workers: int) -> bytes:
+    result = roadload.run_scenario(roadload.load_scenario(path))
+    return pdf_exporter.build_pdf(result, report_context(result), workers=workers)
+
+
+def test_a_report_does_not_depend_on_what_the_process_built_before(tmp_path, monkeypatch):
+    """The figure caches last a process: A, then B, then A again in one; B alone in another.
+
+    B has other cycles, models and so equations than A. The first A's figures
+    are drawn by the fork pool, the others' in this process.
+    """
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", str(EPOCH))
+    a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    a.write_text(scenario_yaml("[us06]").replace("scenario: test", "scenario: a"))
+    b.write_text(
+        scenario_yaml("[hwfet, nedc]", ORDER_B_VEHICLE).replace("scenario: test", "scenario: b")
+    )
+    first_a = _build(a, workers=2)
+    b_after_a = _build(b, workers=1)
+    assert _build(a, workers=1) == first_a
+    code = (
+        "import sys; from pathlib import Path; import test_pdf; "
+        "sys.stdout.buffer.write(test_pdf._build(Path(sys.argv[1]), workers=1))"
+    )
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT / "tests"), *sys.path])}
+    fresh = subprocess.run([sys.executable, "-c", code, str(b)], env=env, capture_output=True)
+    assert fresh.returncode == 0, fresh.stderr.decode()
+    assert fresh.stdout == b_after_a
 
 
 def test_dates_come_from_source_date_epoch(paper):

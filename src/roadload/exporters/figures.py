@@ -23,12 +23,20 @@ equation               a formula typeset with mathtext (Method section)
 Axis labels take the symbol and unit of every quantity from
 :data:`roadload.columns.COLUMNS` (:func:`axis_label`), so a unit is written
 once. The SVG is byte-identical between runs: ``svg.hashsalt`` is fixed,
-the ``Date`` metadata is left out and text is drawn as paths (no dependence
-on the fonts installed).
+the ``Date`` metadata is left out. Text stays text (``svg.fonttype`` "none"),
+except in the equations, whose mathtext glyphs are drawn as paths.
+
+What makes the PDF slow is kept small here, without changing what a reader
+sees: mathtext layouts are shared by every figure of the process
+(:func:`_shared_mathtext_parse`), an equation is drawn once per process
+(:func:`_equation_svg`), a time trace keeps only the points its page can
+show (:func:`decimate`) and the white backgrounds, which paint nothing on a
+white page, are left out.
 """
 
 from __future__ import annotations
 
+import functools
 import io
 import re
 from collections.abc import Callable, Sequence
@@ -40,6 +48,7 @@ matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.mathtext import MathTextParser  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.transforms import blended_transform_factory  # noqa: E402
 
@@ -177,10 +186,119 @@ def mpl_text(text: str) -> str:
     return str(text).replace("$", r"\$")
 
 
+# -- caches --------------------------------------------------------------------
+
+MATPLOTLIB_PARSE = MathTextParser._parse_cached
+"""matplotlib's own mathtext cache (what :func:`_shared_mathtext_parse` replaces)."""
+_MATHTEXT_RC = tuple(sorted(k for k in matplotlib.rcParams if k.startswith("mathtext.")))
+_OUTPUT = {"vector": "path", "raster": "agg"}
+"""A parser's ``_output_type`` -> the ``output`` that makes such a parser."""
+
+
+@functools.lru_cache(maxsize=1024)
+def _parse_once(output_type, s, dpi, prop, antialiased, load_glyph_flags, rc) -> object:
+    parser = MathTextParser(_OUTPUT[output_type])
+    return MATPLOTLIB_PARSE.__wrapped__(parser, s, dpi, prop, antialiased, load_glyph_flags)
+
+
+def _shared_mathtext_parse(parser, s, dpi, prop, antialiased, load_glyph_flags):
+    """A mathtext layout, computed once per process (replaces matplotlib's cache).
+
+    matplotlib keeps 50 layouts per *parser*, and every renderer makes its
+    own parser: each figure (and its layout pass) starts with an empty cache
+    and parses each label again. This cache is keyed on the parser's output
+    type instead, with the rest of matplotlib's own key (text, dpi, a copy of
+    the font properties, antialiasing, hinting) and the ``mathtext.*``
+    rcParams, the only other settings a parse reads. A layout is a value
+    matplotlib already shares between the draws of one figure, so sharing it
+    between figures changes no byte, whatever was drawn before.
+    """
+    rc = tuple(matplotlib.rcParams[k] for k in _MATHTEXT_RC)
+    return _parse_once(parser._output_type, s, dpi, prop, antialiased, load_glyph_flags, rc)
+
+
+MathTextParser._parse_cached = _shared_mathtext_parse
+
+
+@functools.lru_cache(maxsize=256)
+def _equation_svg(tex: str, size: float) -> str:
+    """An equation's SVG, drawn once per process: the same formulas recur in every report.
+
+    Keyed on all that :func:`equation` reads (the LaTeX and the font size);
+    its settings are fixed, so the SVG depends on nothing else.
+    """
+    # glyphs as paths: mathtext uses fonts that ship with matplotlib only
+    with matplotlib.rc_context({**RC, "mathtext.fontset": "dejavuserif", "svg.fonttype": "path"}):
+        fig = Figure(figsize=(6, 1))
+        fig.text(0, 0, "$" + tex + "$", fontsize=size)
+        buf = io.StringIO()
+        fig.savefig(
+            buf,
+            format="svg",
+            bbox_inches="tight",
+            pad_inches=0.02,
+            transparent=True,
+            metadata={"Date": None},
+        )
+        return buf.getvalue()
+
+
+# -- decimation ----------------------------------------------------------------
+
+COLUMN_MM = 0.5
+"""Width of the columns a trace is decimated to [mm]: 340 across the text width."""
+COLUMNS = round(TEXT_WIDTH_IN * 25.4 / COLUMN_MM)
+"""Columns across a figure's full width: no axes is wider than the figure."""
+
+
+def decimate(
+    x: np.ndarray, y: np.ndarray, columns: int = COLUMNS, span: tuple[float, float] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The points of a trace ``y(x)`` that its drawing at ``columns`` columns can show.
+
+    Min-max decimation: ``span`` (default: x's range) is cut into
+    ``columns`` equal columns, and of the points in each column only the
+    lowest and the highest are kept (the first of equal lows, the last of
+    equal highs), with the first and the last point, all in their order.
+    Every peak and trough a column holds survives, and the line through the
+    kept points covers, in each column, the same vertical extent as the full
+    trace's. Of the points outside ``span`` only the nearest on each side
+    are kept, to carry the line to the axes' edge; ``x`` must be sorted. A
+    trace with no more than two points per column, or with a value that is
+    not finite, is returned whole.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    lo, hi = (float(x[0]), float(x[-1])) if span is None else span
+    if not (hi > lo and np.all(np.isfinite(y))):
+        return x, y
+    start, stop = np.searchsorted(x, lo, side="left"), np.searchsorted(x, hi, side="right")
+    if stop - start <= 2 * columns:
+        return x, y
+    column = np.minimum(((x[start:stop] - lo) / (hi - lo) * columns).astype(np.int64), columns - 1)
+    order = np.lexsort((y[start:stop], column))  # by column, then by value; stable
+    change = column[order][1:] != column[order][:-1]
+    lows, highs = order[np.r_[True, change]], order[np.r_[change, True]]
+    ends = [0, stop - start - 1]
+    keep = np.unique(np.r_[lows, highs, ends]) + start
+    keep = np.r_[[start - 1] if start > 0 else [], keep, [stop] if stop < x.size else []]
+    keep = keep.astype(np.int64)
+    return x[keep], y[keep]
+
+
+def _trace(ax, x, y, span: tuple[float, float] | None = None, **kwargs):
+    """``ax.plot`` of a trace, min-max decimated (:func:`decimate`) to the page's columns."""
+    return ax.plot(*decimate(x, y, span=span), **kwargs)
+
+
 # -- drawing helpers -----------------------------------------------------------
 
 
 def _svg(fig: Figure) -> str:
+    # the white figure and axes backgrounds paint nothing on the white page
+    fig.patch.set_visible(False)
+    for ax in fig.axes:
+        ax.patch.set_visible(False)
     buf = io.StringIO()
     fig.savefig(buf, format="svg", metadata={"Date": None})
     return buf.getvalue()
@@ -228,10 +346,10 @@ def speed_accel(d: dict) -> str:
         fig = _figure(3.2)
         ax1, ax2 = fig.subplots(2, 1, sharex=True)
         t = d["time_s"]
-        ax1.plot(t, d["speed_kmh"], color=COLORS["speed"])
+        _trace(ax1, t, d["speed_kmh"], color=COLORS["speed"])
         ax1.set_ylabel(axis_label("speed_kmh", "Speed"))
         ax1.set_ylim(bottom=0)
-        ax2.plot(t, d["accel_m_s2"], color=COLORS["accel"], lw=0.6)
+        _trace(ax2, t, d["accel_m_s2"], color=COLORS["accel"], lw=0.6)
         ax2.axhline(0, color="#888888", lw=0.5)
         ax2.set_ylabel(axis_label("accel_m_s2", "Acceleration"))
         _phases((ax1, ax2), d["phases"])
@@ -245,13 +363,13 @@ def speed_distance(d: dict) -> str:
         fig = _figure(2.4)
         ax1 = fig.subplots()
         t = d["time_s"]
-        (l1,) = ax1.plot(t, d["speed_kmh"], color=COLORS["speed"], label="speed")
+        (l1,) = _trace(ax1, t, d["speed_kmh"], color=COLORS["speed"], label="speed")
         ax1.set_ylabel(axis_label("speed_kmh", "Speed"), color=COLORS["speed"])
         ax1.set_ylim(bottom=0)
         ax2 = ax1.twinx()
         ax2.spines["right"].set_visible(True)
         ax2.grid(False)
-        (l2,) = ax2.plot(t, d["distance_km"], color=COLORS["distance"], lw=1.4, label="distance")
+        (l2,) = _trace(ax2, t, d["distance_km"], color=COLORS["distance"], lw=1.4, label="distance")
         ax2.set_ylabel(axis_label("distance_km", "Distance"), color=COLORS["distance"])
         ax2.set_ylim(bottom=0)
         ax1.legend(handles=[l1, l2], loc="upper left")
@@ -267,14 +385,14 @@ def work_loads(d: dict) -> str:
         ax1, ax2 = fig.subplots(2, 1, sharex=True)
         t = d["time_s"]
         k = _SCALE["k"]
-        ax1.plot(t, d["work_inertia_j"] * k, color=COLORS["inertia"], lw=0.6, label="inertia")
+        _trace(ax1, t, d["work_inertia_j"] * k, color=COLORS["inertia"], lw=0.6, label="inertia")
         ax1.axhline(0, color="#888888", lw=0.5)
         ax1.set_ylabel(axis_label("work_inertia_j", "Inertia", "k"))
         ax1.legend(loc="upper right")
-        ax2.plot(t, d["work_rolling_j"] * k, color=COLORS["rolling"], label="rolling resistance")
-        ax2.plot(t, d["work_aero_j"] * k, color=COLORS["aero"], label="aerodynamic drag")
+        _trace(ax2, t, d["work_rolling_j"] * k, color=COLORS["rolling"], label="rolling resistance")
+        _trace(ax2, t, d["work_aero_j"] * k, color=COLORS["aero"], label="aerodynamic drag")
         if np.any(d["work_grade_j"] != 0):
-            ax2.plot(t, d["work_grade_j"] * k, color=COLORS["grade"], label="grade")
+            _trace(ax2, t, d["work_grade_j"] * k, color=COLORS["grade"], label="grade")
             ax2.set_ylabel(f"Work of the loads [k{unit_text(BY_NAME['work_aero_j'].unit)}]")
         else:
             ax2.set_ylabel(
@@ -295,16 +413,14 @@ def work_split(d: dict) -> str:
         t = d["time_s"]
         k = _SCALE["k"]
         ax.fill_between(
-            t,
-            d["traction_work_j"] * k,
+            *decimate(t, d["traction_work_j"] * k),
             color=COLORS["traction"],
             alpha=0.55,
             lw=0,
             label=f"unrecoverable (traction) {symbol_tex(BY_NAME['traction_work_j'].symbol)}",
         )
         ax.fill_between(
-            t,
-            d["recoverable_work_j"] * k,
+            *decimate(t, d["recoverable_work_j"] * k),
             color=COLORS["recoverable"],
             alpha=0.75,
             lw=0,
@@ -336,7 +452,7 @@ def work_cumulative(d: dict) -> str:
             series.append(("work_grade_cum_j", "grade", "grade", 0.9, "--"))
         for name, label, color, lw, ls in series:
             sym = symbol_tex(BY_NAME[name].symbol)
-            ax.plot(t, d[name] * m, color=COLORS[color], lw=lw, ls=ls, label=f"{label} {sym}")
+            _trace(ax, t, d[name] * m, color=COLORS[color], lw=lw, ls=ls, label=f"{label} {sym}")
         ax.axhline(0, color="#888888", lw=0.5)
         ax.set_ylabel(f"Cumulative work [M{unit_text(BY_NAME['traction_work_cum_j'].unit)}]")
         ax.legend(loc="upper left", ncols=2)
@@ -351,7 +467,7 @@ def wheel_force(d: dict) -> str:
         fig = _figure(d.get("height_in", 2.3))
         ax = fig.subplots()
         t = d["time_s"]
-        ax.plot(t, d["force_wheel_n"], color=COLORS["force"], lw=0.6)
+        _trace(ax, t, d["force_wheel_n"], color=COLORS["force"], lw=0.6)
         ax.axhline(0, color="#888888", lw=0.5)
         ax.set_ylabel(axis_label("force_wheel_n", "Wheel force"))
         _phases((ax,), d["phases"])
@@ -413,9 +529,11 @@ def fuel_cumulative(d: dict) -> str:
         ends = [min(i, t.size - 1) for i in ends]
         conv = axis_label("fuel_cum_l", "conventional")
         hyb = axis_label("hybrid_fuel_cum_l", "mild hybrid")
-        for a in (ax0, ax) if detail else (ax,):
-            a.plot(t, d["fuel_cum_l"], color=COLORS["conventional"], lw=1.3, label=conv)
-            a.plot(t, d["hybrid_fuel_cum_l"], color=COLORS["hybrid"], lw=1.3, label=hyb)
+        panels = [(ax, None)] + ([(ax0, phases[0][1:])] if detail else [])
+        for a, span in panels:
+            kw = {"span": span, "lw": 1.3}
+            _trace(a, t, d["fuel_cum_l"], color=COLORS["conventional"], label=conv, **kw)
+            _trace(a, t, d["hybrid_fuel_cum_l"], color=COLORS["hybrid"], label=hyb, **kw)
             a.set_ylabel(f"Cumulative fuel [{unit_text(BY_NAME['fuel_cum_l'].unit)}]")
             a.set_xlabel(axis_label("time_s", "Time"))
         top = max(float(d["fuel_cum_l"][-1]), 1e-9)  # a cycle that burns no fuel: 0 to ~0
@@ -570,7 +688,7 @@ def study_series(d: dict) -> str:
         t = np.asarray(d["t"], dtype=float)
         for k, line in enumerate(d["lines"]):
             color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
-            ax.plot(t, line["y"], lw=0.7, color=color, label=mpl_text(line["label"]))
+            _trace(ax, t, line["y"], lw=0.7, color=color, label=mpl_text(line["label"]))
         _time_axis(ax, t)
         ax.set_ylabel(mpl_text(d["ylabel"]))
         ax.legend(loc="upper left", fontsize=6.5)
@@ -579,20 +697,7 @@ def study_series(d: dict) -> str:
 
 def equation(d: dict) -> str:
     """A formula (mathtext, ``d["tex"]`` without the dollars) as a tight SVG."""
-    # glyphs as paths: mathtext uses fonts that ship with matplotlib only
-    with matplotlib.rc_context({**RC, "mathtext.fontset": "dejavuserif", "svg.fonttype": "path"}):
-        fig = Figure(figsize=(6, 1))
-        fig.text(0, 0, "$" + d["tex"] + "$", fontsize=d.get("size", 11))
-        buf = io.StringIO()
-        fig.savefig(
-            buf,
-            format="svg",
-            bbox_inches="tight",
-            pad_inches=0.02,
-            transparent=True,
-            metadata={"Date": None},
-        )
-        return buf.getvalue()
+    return _equation_svg(d["tex"], d.get("size", 11))
 
 
 FIGURES: dict[str, Callable[[dict], str]] = {
@@ -626,21 +731,28 @@ def draw_all(jobs: Sequence[tuple[str, dict]], workers: int = 1) -> list[str]:
 
     Worker processes are forked (a forked worker needs no ``__main__`` guard
     in the calling script, and starts in milliseconds); where fork is not
-    available the jobs are drawn here, one after the other. The SVG does not
-    depend on the process that drew it, so the result is the same either way.
+    available the jobs are drawn here, one after the other. The equations
+    are always drawn here, while the workers draw the rest: their cache
+    (:func:`_equation_svg`) then lasts from one report to the next. The SVG
+    does not depend on the process that drew it, so the result is the same
+    either way.
     """
     import multiprocessing
 
     if workers <= 1 or len(jobs) < 2 or "fork" not in multiprocessing.get_all_start_methods():
         return [draw(j) for j in jobs]
-    ctx = multiprocessing.get_context("fork")
+    here = [i for i, (name, _) in enumerate(jobs) if name == "equation"]
+    there = [i for i, (name, _) in enumerate(jobs) if name != "equation"]
     # the longest jobs first, so that neither worker is left with a long one at the end
-    order = sorted(range(len(jobs)), key=lambda i: _COST.get(jobs[i][0], 1.0), reverse=True)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        drawn = list(pool.map(draw, [jobs[i] for i in order], chunksize=1))
+    there.sort(key=lambda i: _COST.get(jobs[i][0], 1.0), reverse=True)
     out = [""] * len(jobs)
-    for i, svg in zip(order, drawn, strict=True):
-        out[i] = svg
+    ctx = multiprocessing.get_context("fork")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        drawn = pool.map(draw, [jobs[i] for i in there], chunksize=1)
+        for i in here:
+            out[i] = draw(jobs[i])
+        for i, svg in zip(there, drawn, strict=True):
+            out[i] = svg
     return out
 
 
@@ -656,6 +768,5 @@ _COST = {
     "study_lines": 2.0,
     "study_sweep": 2.0,
     "study_series": 2.5,
-    "equation": 0.5,
 }
 """Relative drawing time of each figure (measured), to schedule the long ones first."""

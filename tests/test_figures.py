@@ -1,0 +1,99 @@
+"""The PDF's figures: decimation keeps what the page shows, caches change no byte."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.mathtext import MathTextParser
+
+import roadload
+from conftest import SCENARIOS
+from roadload.exporters import figures
+from roadload.exporters import pdf as pdf_exporter
+from roadload.report import report_context
+
+# -- decimation ----------------------------------------------------------------------
+
+
+def _trace() -> tuple[np.ndarray, np.ndarray]:
+    """A jagged 1 Hz signal of 1801 points with a one-sample spike and a one-sample dip."""
+    rng = np.random.default_rng(7)
+    x = np.arange(1801, dtype=float)
+    y = np.cumsum(rng.normal(size=x.size))
+    y[777], y[1234] = 500.0, -500.0
+    return x, y
+
+
+def test_decimation_keeps_each_columns_min_and_max_and_the_ends():
+    x, y = _trace()
+    columns = 100
+    xd, yd = figures.decimate(x, y, columns)
+    assert xd.size <= 2 * columns + 2 < x.size
+    assert np.all(np.diff(xd) > 0)  # the kept points in their order
+    assert (xd[0], yd[0], xd[-1], yd[-1]) == (x[0], y[0], x[-1], y[-1])
+    column = np.minimum((x - x[0]) / (x[-1] - x[0]) * columns, columns - 1).astype(int)
+    kept = dict(zip(xd, yd, strict=True))
+    for c in range(columns):
+        inside = column == c
+        lowest = x[inside][np.argmin(y[inside])]
+        highest = x[inside][np.argmax(y[inside])]
+        assert kept[lowest] == y[inside].min() and kept[highest] == y[inside].max(), c
+        # the kept points span the same vertical extent in the column as the trace
+        assert yd[(xd >= x[inside][0]) & (xd <= x[inside][-1])].max() == y[inside].max()
+    assert 500.0 in yd and -500.0 in yd  # the peaks a reviewer looks for
+
+
+def test_decimation_within_a_span_keeps_its_neighbours_only():
+    x, y = _trace()
+    xd, yd = figures.decimate(x, y, 50, span=(300.0, 900.0))
+    assert xd[0] == 299.0 and xd[-1] == 901.0  # the line reaches both edges of the axes
+    assert 500.0 in yd and -500.0 not in yd  # the dip at 1234 s is outside
+    assert xd.size <= 2 * 50 + 4
+
+
+def test_a_short_or_broken_trace_is_drawn_whole():
+    x, y = _trace()
+    assert figures.decimate(x[:200], y[:200], 100)[0].size == 200  # <= 2 points a column
+    y[5] = np.nan
+    assert figures.decimate(x, y, 100)[0].size == x.size
+
+
+# -- caches --------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def jobs():
+    """One job of each figure the paper's Table 1 report draws, and three equations."""
+    result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "paper_table1.yaml"))
+    _, refs = pdf_exporter.document(result, report_context(result))
+    by_name: dict = {}
+    for ref in refs:
+        if ref.job[0] != "equation" or len(by_name.setdefault("equation", [])) < 3:
+            by_name.setdefault(ref.job[0], []).append(ref.job)
+    return [job for name in sorted(by_name) for job in by_name[name][:3]]
+
+
+def test_shared_mathtext_layouts_give_the_bytes_matplotlib_gives(jobs, monkeypatch):
+    shared = [figures.draw(j) for j in jobs]
+    again = [figures.draw(j) for j in jobs]  # now every layout comes from the cache
+    figures._equation_svg.cache_clear()
+    monkeypatch.setattr(MathTextParser, "_parse_cached", figures.MATPLOTLIB_PARSE)
+    own = [figures.draw(j) for j in jobs]
+    assert MathTextParser._parse_cached is figures.MATPLOTLIB_PARSE
+    for job, a, b, c in zip(jobs, shared, again, own, strict=True):
+        assert a == b == c, job[0]
+
+
+def test_an_equation_is_drawn_once_per_process(jobs):
+    tex = next(data["tex"] for name, data in jobs if name == "equation")
+    figures._equation_svg.cache_clear()
+    first = figures.equation({"tex": tex})
+    assert figures.equation({"tex": tex}) is first
+    assert figures._equation_svg.cache_info().hits == 1
+    assert first == figures._equation_svg.__wrapped__(tex, 11)
+
+
+def test_figures_keep_their_text_as_text(jobs):
+    svg = figures.draw(next(j for j in jobs if j[0] == "wheel_force"))
+    assert ">1000</text>" in svg  # a tick label of the time axis
+    assert 'id="DejaVuSans-' not in svg  # no glyph drawn as a path
