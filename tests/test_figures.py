@@ -97,3 +97,80 @@ def test_figures_keep_their_text_as_text(jobs):
     svg = figures.draw(next(j for j in jobs if j[0] == "wheel_force"))
     assert ">1000</text>" in svg  # a tick label of the time axis
     assert 'id="DejaVuSans-' not in svg  # no glyph drawn as a path
+
+
+# -- SVG for WeasyPrint ----------------------------------------------------------------
+
+SMALL_SVG = """<?xml version="1.0" encoding="utf-8" standalone="no"?>
+<svg xmlns:xlink="http://www.w3.org/1999/xlink" width="10pt" height="10pt"
+     viewBox="0 0 10 10" xmlns="http://www.w3.org/2000/svg" version="1.1">
+ <metadata><rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#"/></metadata>
+ <g id="figure_1">
+  <g id="line2d_1"><path d="M 0 0 L 1 1" style="stroke: #000000"/></g>
+  <g id="kept" clip-path="url(#c1)"><path d="M 1 1 L 2 2"/></g>
+  <g id="text_1">
+   <text x="1" y="2" transform="rotate(-0 1 2)">10</text>
+   <g transform="translate(3 4)">
+    <text>
+     <tspan x="0" y="0" style="font-size: 8px">T</tspan>
+     <tspan x="4.9" y="0" style="font-size: 8px">\u00a0</tspan>
+    </text>
+   </g>
+  </g>
+  <g id="referenced"><use xlink:href="#referenced"/></g>
+ </g>
+ <defs><clipPath id="c1"><rect x="0" y="0" width="5" height="5"/></clipPath></defs>
+</svg>
+"""
+
+
+def test_compact_svg_leaves_out_what_paints_nothing():
+    out = figures.compact_svg(SMALL_SVG)
+    assert "metadata" not in out and "rdf" not in out
+    assert 'id="figure_1"' not in out and 'id="line2d_1"' not in out and 'id="text_1"' not in out
+    assert '<g id="kept" clip-path="url(#c1)">' in out  # a group that does something
+    assert '<g id="referenced">' in out
+    assert '<text x="1" y="2">10</text>' in out  # no rotate(-0)
+    assert '<g transform="translate(3 4)">' in out
+    glyphs = '<text><tspan x="0" y="0" style="font-size: 8px">T</tspan><tspan x="4.9"'
+    assert glyphs in out and "\u00a0</tspan></text>" in out  # the no-break space is a glyph
+    assert out.startswith('<svg xmlns="http://www.w3.org/2000/svg"')
+    assert 'xmlns:xlink="http://www.w3.org/1999/xlink"' in out
+    # the painted elements, in their order
+    assert [m for m in ("M 0 0", "M 1 1", ">10<", ">T<", "<use") if m in out] == [
+        "M 0 0",
+        "M 1 1",
+        ">10<",
+        ">T<",
+        "<use",
+    ]
+
+
+def _painted(svg: str) -> list[tuple]:
+    """Every element that paints or defines something, in order, with what it says."""
+    import xml.etree.ElementTree as ET
+
+    out = []
+    root = ET.fromstring(svg)
+    skip = {id(e) for m in root.iter("{http://www.w3.org/2000/svg}metadata") for e in m.iter()}
+    for el in root.iter():
+        attrib = dict(el.attrib)
+        if attrib.get("transform", "").startswith("rotate(-0 "):
+            del attrib["transform"]
+        if id(el) in skip or (el.tag.endswith("}g") and set(attrib) <= {"id"}):
+            continue
+        out.append((el.tag, attrib, (el.text or "").strip()))
+    return out
+
+
+def test_compacted_figures_paint_the_same_elements(jobs, monkeypatch):
+    with monkeypatch.context() as m:
+        m.setattr(figures, "compact_svg", lambda svg: svg)
+        figures._equation_svg.cache_clear()
+        raw = [figures.draw(j) for j in jobs]
+    figures._equation_svg.cache_clear()
+    for job, svg in zip(jobs, raw, strict=True):
+        compact = figures.draw(job)
+        assert compact == figures.compact_svg(svg)
+        assert len(compact) < len(svg)
+        assert _painted(compact) == _painted(svg), job[0]

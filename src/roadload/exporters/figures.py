@@ -39,6 +39,7 @@ from __future__ import annotations
 import functools
 import io
 import re
+import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 
@@ -240,7 +241,7 @@ def _equation_svg(tex: str, size: float) -> str:
             transparent=True,
             metadata={"Date": None},
         )
-        return buf.getvalue()
+        return compact_svg(buf.getvalue())
 
 
 # -- decimation ----------------------------------------------------------------
@@ -291,6 +292,58 @@ def _trace(ax, x, y, span: tuple[float, float] | None = None, **kwargs):
     return ax.plot(*decimate(x, y, span=span), **kwargs)
 
 
+# -- SVG for WeasyPrint --------------------------------------------------------
+
+_SVG_NS = "http://www.w3.org/2000/svg"
+_XLINK_NS = "http://www.w3.org/1999/xlink"
+ET.register_namespace("", _SVG_NS)  # written as matplotlib writes them
+ET.register_namespace("xlink", _XLINK_NS)
+_REFERENCE = re.compile(r"url\(#([^)]+)\)")
+_NO_ROTATION = re.compile(r"^rotate\(-?0(?: [-0-9.e]+ [-0-9.e]+)?\)$")
+
+
+def compact_svg(svg: str) -> str:
+    """matplotlib's SVG less what paints nothing: the same picture in fewer nodes.
+
+    WeasyPrint walks, styles and paints an SVG node by node, so every node
+    costs time, painted or not. Left out: the ``<metadata>``; the ``<g>``
+    wrappers with no attribute but an ``id`` that nothing refers to (one
+    around every artist), whose children move up in their place and order;
+    the whitespace between the glyphs of a ``<text>`` whose glyphs each
+    have their own x (matplotlib's indentation, for mathtext); and
+    ``rotate(0)`` transforms. Everything else, text included, is kept as it is.
+    """
+    root = ET.fromstring(svg)
+    referenced = set(_REFERENCE.findall(svg))
+    referenced |= {el.get(f"{{{_XLINK_NS}}}href", "")[1:] for el in root.iter(f"{{{_SVG_NS}}}use")}
+    group = f"{{{_SVG_NS}}}g"
+
+    def flatten(parent: ET.Element) -> None:
+        children = []
+        for child in parent:
+            flatten(child)
+            if child.tag == group and set(child.attrib) <= {"id"}:
+                if child.get("id") not in referenced:
+                    children.extend(child)
+                    continue
+            children.append(child)
+        parent[:] = children
+
+    for metadata in root.findall(f"{{{_SVG_NS}}}metadata"):
+        root.remove(metadata)
+    flatten(root)
+    tspan = f"{{{_SVG_NS}}}tspan"
+    for text in root.iter(f"{{{_SVG_NS}}}text"):
+        glyphs = list(text)
+        if glyphs and all(g.tag == tspan and "x" in g.attrib for g in glyphs):
+            text.text = None
+            for g in glyphs:
+                g.tail = None
+        if _NO_ROTATION.match(text.get("transform", "")):
+            del text.attrib["transform"]
+    return ET.tostring(root, encoding="unicode")
+
+
 # -- drawing helpers -----------------------------------------------------------
 
 
@@ -301,7 +354,7 @@ def _svg(fig: Figure) -> str:
         ax.patch.set_visible(False)
     buf = io.StringIO()
     fig.savefig(buf, format="svg", metadata={"Date": None})
-    return buf.getvalue()
+    return compact_svg(buf.getvalue())
 
 
 def _figure(height_in: float, **kwargs) -> Figure:
@@ -747,10 +800,10 @@ def draw_all(jobs: Sequence[tuple[str, dict]], workers: int = 1) -> list[str]:
     there.sort(key=lambda i: _COST.get(jobs[i][0], 1.0), reverse=True)
     out = [""] * len(jobs)
     ctx = multiprocessing.get_context("fork")
+    for i in here:
+        out[i] = draw(jobs[i])
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         drawn = pool.map(draw, [jobs[i] for i in there], chunksize=1)
-        for i in here:
-            out[i] = draw(jobs[i])
         for i, svg in zip(there, drawn, strict=True):
             out[i] = svg
     return out
