@@ -134,8 +134,9 @@ def test_compact_svg_leaves_out_what_paints_nothing():
     assert '<g transform="translate(3 4)">' in out
     glyphs = '<text><tspan x="0" y="0" style="font-size: 8px">T</tspan><tspan x="4.9"'
     assert glyphs in out and "\u00a0</tspan></text>" in out  # the no-break space is a glyph
-    assert out.startswith('<svg xmlns="http://www.w3.org/2000/svg"')
-    assert 'xmlns:xlink="http://www.w3.org/1999/xlink"' in out
+    assert out.startswith('<svg width="10pt" height="10pt" viewBox="0 0 10 10" version="1.1"')
+    assert 'xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink">' in out
+    assert '<use xlink:href="#referenced" />' in out
     # the painted elements, in their order
     assert [m for m in ("M 0 0", "M 1 1", ">10<", ">T<", "<use") if m in out] == [
         "M 0 0",
@@ -144,6 +145,17 @@ def test_compact_svg_leaves_out_what_paints_nothing():
         ">T<",
         "<use",
     ]
+
+
+def test_compact_svg_does_not_depend_on_elementtrees_registry(monkeypatch):
+    """Another library's prefixes (WeasyPrint registers some) change no byte."""
+    import xml.etree.ElementTree as ET
+
+    before = figures.compact_svg(SMALL_SVG)
+    monkeypatch.setattr(ET, "_namespace_map", dict(ET._namespace_map))  # restored after
+    ET.register_namespace("", "http://www.w3.org/1999/xhtml")
+    ET.register_namespace("svg", "http://www.w3.org/2000/svg")
+    assert figures.compact_svg(SMALL_SVG) == before
 
 
 def _painted(svg: str) -> list[tuple]:

@@ -296,10 +296,24 @@ def _trace(ax, x, y, span: tuple[float, float] | None = None, **kwargs):
 
 _SVG_NS = "http://www.w3.org/2000/svg"
 _XLINK_NS = "http://www.w3.org/1999/xlink"
-ET.register_namespace("", _SVG_NS)  # written as matplotlib writes them
-ET.register_namespace("xlink", _XLINK_NS)
 _REFERENCE = re.compile(r"url\(#([^)]+)\)")
 _NO_ROTATION = re.compile(r"^rotate\(-?0(?: [-0-9.e]+ [-0-9.e]+)?\)$")
+
+
+def _plain_names(root: ET.Element) -> None:
+    """Write the SVG and xlink names as matplotlib does (``<path>``, ``xlink:href``).
+
+    ElementTree would invent prefixes from its process-wide registry, which
+    any library may change: the bytes must not depend on what ran before.
+    """
+    prefix = {_SVG_NS: "", _XLINK_NS: "xlink:"}
+    for el in root.iter():
+        el.tag = el.tag.removeprefix(f"{{{_SVG_NS}}}")
+        for key in [k for k in el.attrib if k.startswith("{")]:
+            ns, _, local = key[1:].partition("}")
+            el.attrib[prefix[ns] + local] = el.attrib.pop(key)
+    root.set("xmlns", _SVG_NS)
+    root.set("xmlns:xlink", _XLINK_NS)
 
 
 def compact_svg(svg: str) -> str:
@@ -314,28 +328,27 @@ def compact_svg(svg: str) -> str:
     ``rotate(0)`` transforms. Everything else, text included, is kept as it is.
     """
     root = ET.fromstring(svg)
+    for metadata in root.findall(f"{{{_SVG_NS}}}metadata"):
+        root.remove(metadata)
+    _plain_names(root)
     referenced = set(_REFERENCE.findall(svg))
-    referenced |= {el.get(f"{{{_XLINK_NS}}}href", "")[1:] for el in root.iter(f"{{{_SVG_NS}}}use")}
-    group = f"{{{_SVG_NS}}}g"
+    referenced |= {el.get("xlink:href", "")[1:] for el in root.iter("use")}
 
     def flatten(parent: ET.Element) -> None:
         children = []
         for child in parent:
             flatten(child)
-            if child.tag == group and set(child.attrib) <= {"id"}:
+            if child.tag == "g" and set(child.attrib) <= {"id"}:
                 if child.get("id") not in referenced:
                     children.extend(child)
                     continue
             children.append(child)
         parent[:] = children
 
-    for metadata in root.findall(f"{{{_SVG_NS}}}metadata"):
-        root.remove(metadata)
     flatten(root)
-    tspan = f"{{{_SVG_NS}}}tspan"
-    for text in root.iter(f"{{{_SVG_NS}}}text"):
+    for text in root.iter("text"):
         glyphs = list(text)
-        if glyphs and all(g.tag == tspan and "x" in g.attrib for g in glyphs):
+        if glyphs and all(g.tag == "tspan" and "x" in g.attrib for g in glyphs):
             text.text = None
             for g in glyphs:
                 g.tail = None
