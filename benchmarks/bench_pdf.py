@@ -91,7 +91,7 @@ def _run(src: Path, paths: list[Path], workers: int | None) -> dict[str, dict]:
 
 
 def _table(results: dict[str, list[dict[str, dict]]]) -> None:
-    """Median CPU seconds per scenario and step, one column group per code version."""
+    """Median CPU seconds per scenario and step, as a Markdown table, a column per version."""
     labels = list(results)
     scenarios = list(results[labels[0]][0])
     med = {
@@ -101,19 +101,17 @@ def _table(results: dict[str, list[dict[str, dict]]]) -> None:
         for label, reps in results.items()
     }
     for label in labels:
-        med[label]["TOTAL"] = {k: sum(med[label][s][k] for s in scenarios) for k in STEPS}
-    head = "".join(f" | {label}: figures  jinja2  weasy   total" for label in labels)
-    print(f"{'scenario':26s}{head}" + (" | ratio" if len(labels) == 2 else ""))
-    for s in [*scenarios, "TOTAL"]:
-        cells = "".join(
-            f" | {' ' * (len(label) + 2)}"
-            + "".join(f"{med[label][s][k]:7.2f} " for k in STEPS)[:-1]
-            for label in labels
-        )
-        ratio = ""
+        med[label]["total"] = {k: sum(med[label][s][k] for s in scenarios) for k in STEPS}
+    head = [f"{label} {k}" for label in labels for k in STEPS]
+    if len(labels) == 2:
+        head.append(f"{labels[0]} / {labels[1]}")
+    print("| scenario | " + " | ".join(head) + " |")
+    print("|---" * (len(head) + 1) + "|")
+    for s in [*scenarios, "total"]:
+        cells = [f"{med[label][s][k]:.2f}" for label in labels for k in STEPS]
         if len(labels) == 2:
-            ratio = f" | {med[labels[0]][s]['total'] / med[labels[1]][s]['total']:5.2f}x"
-        print(f"{s:26s}{cells}{ratio}")
+            cells.append(f"{med[labels[0]][s]['total'] / med[labels[1]][s]['total']:.2f}x")
+        print(f"| {s} | " + " | ".join(cells) + " |")
 
 
 def main() -> None:
@@ -142,7 +140,7 @@ def main() -> None:
             sizes[label].add(tuple(row["size"] for row in rows.values()))
             total = sum(row["total"] for row in rows.values())
             print(f"repeat {r + 1} {label}: {total:.1f} CPU s", flush=True)
-    print(f"CPU seconds, median of {args.repeat} (figures = matplotlib, weasy = WeasyPrint):")
+    print(f"CPU seconds, median of {args.repeat} (figures: matplotlib; templating: jinja2):")
     _table(results)
     for label, s in sizes.items():
         print(f"{label}: PDF sizes the same every repeat: {len(s) == 1}")
