@@ -30,8 +30,9 @@ What makes the PDF slow is kept small here, without changing what a reader
 sees: mathtext layouts are shared by every figure of the process
 (:func:`_shared_mathtext_parse`), an equation is drawn once per process
 (:func:`_equation_svg`), a time trace keeps only the points its page can
-show (:func:`decimate`) and the white backgrounds, which paint nothing on a
-white page, are left out.
+show (:func:`decimate`), the white backgrounds, which paint nothing on a
+white page, are left out, and so is what WeasyPrint would walk through for
+nothing (:func:`compact_svg`).
 """
 
 from __future__ import annotations
@@ -798,10 +799,10 @@ def draw_all(jobs: Sequence[tuple[str, dict]], workers: int = 1) -> list[str]:
     Worker processes are forked (a forked worker needs no ``__main__`` guard
     in the calling script, and starts in milliseconds); where fork is not
     available the jobs are drawn here, one after the other. The equations
-    are always drawn here, while the workers draw the rest: their cache
-    (:func:`_equation_svg`) then lasts from one report to the next. The SVG
-    does not depend on the process that drew it, so the result is the same
-    either way.
+    are always drawn here, before the workers are forked: their cache
+    (:func:`_equation_svg`) then lasts from one report to the next, and the
+    workers inherit the mathtext parser built for them. The SVG does not
+    depend on the process that drew it, so the result is the same either way.
     """
     import multiprocessing
 
