@@ -186,3 +186,11 @@ def test_compacted_figures_paint_the_same_elements(jobs, monkeypatch):
         assert compact == figures.compact_svg(svg)
         assert len(compact) < len(svg)
         assert _painted(compact) == _painted(svg), job[0]
+
+
+def test_the_pool_draws_what_this_process_draws_and_unfreezes_it(jobs):
+    import gc
+
+    some = [j for j in jobs if j[0] in ("wheel_force", "phase_bars", "equation")][:4]
+    assert figures.draw_all(some, workers=2) == figures.draw_all(some, workers=1)
+    assert gc.get_freeze_count() == 0  # this process's collections see everything again

@@ -38,6 +38,7 @@ nothing (:func:`compact_svg`).
 from __future__ import annotations
 
 import functools
+import gc
 import io
 import re
 import xml.etree.ElementTree as ET
@@ -817,7 +818,14 @@ def draw_all(jobs: Sequence[tuple[str, dict]], workers: int = 1) -> list[str]:
     for i in here:
         out[i] = draw(jobs[i])
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        drawn = pool.map(draw, [jobs[i] for i in there], chunksize=1)
+        # the workers are forked at the first job; with this process's objects frozen,
+        # their garbage collections skip what they inherit instead of touching (and so
+        # copying) every page of it
+        gc.freeze()
+        try:
+            drawn = pool.map(draw, [jobs[i] for i in there], chunksize=1)
+        finally:
+            gc.unfreeze()
         for i, svg in zip(there, drawn, strict=True):
             out[i] = svg
     return out
