@@ -1,0 +1,196 @@
+"""The PDF's figures: decimation keeps what the page shows, caches change no byte."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.mathtext import MathTextParser
+
+import roadload
+from conftest import SCENARIOS
+from roadload.exporters import figures
+from roadload.exporters import pdf as pdf_exporter
+from roadload.report import report_context
+
+# -- decimation ----------------------------------------------------------------------
+
+
+def _trace() -> tuple[np.ndarray, np.ndarray]:
+    """A jagged 1 Hz signal of 1801 points with a one-sample spike and a one-sample dip."""
+    rng = np.random.default_rng(7)
+    x = np.arange(1801, dtype=float)
+    y = np.cumsum(rng.normal(size=x.size))
+    y[777], y[1234] = 500.0, -500.0
+    return x, y
+
+
+def test_decimation_keeps_each_columns_min_and_max_and_the_ends():
+    x, y = _trace()
+    columns = 100
+    xd, yd = figures.decimate(x, y, columns)
+    assert xd.size <= 2 * columns + 2 < x.size
+    assert np.all(np.diff(xd) > 0)  # the kept points in their order
+    assert (xd[0], yd[0], xd[-1], yd[-1]) == (x[0], y[0], x[-1], y[-1])
+    column = np.minimum((x - x[0]) / (x[-1] - x[0]) * columns, columns - 1).astype(int)
+    kept = dict(zip(xd, yd, strict=True))
+    for c in range(columns):
+        inside = column == c
+        lowest = x[inside][np.argmin(y[inside])]
+        highest = x[inside][np.argmax(y[inside])]
+        assert kept[lowest] == y[inside].min() and kept[highest] == y[inside].max(), c
+        # the kept points span the same vertical extent in the column as the trace
+        assert yd[(xd >= x[inside][0]) & (xd <= x[inside][-1])].max() == y[inside].max()
+    assert 500.0 in yd and -500.0 in yd  # the peaks a reviewer looks for
+
+
+def test_decimation_within_a_span_keeps_its_neighbours_only():
+    x, y = _trace()
+    xd, yd = figures.decimate(x, y, 50, span=(300.0, 900.0))
+    assert xd[0] == 299.0 and xd[-1] == 901.0  # the line reaches both edges of the axes
+    assert 500.0 in yd and -500.0 not in yd  # the dip at 1234 s is outside
+    assert xd.size <= 2 * 50 + 4
+
+
+def test_a_short_or_broken_trace_is_drawn_whole():
+    x, y = _trace()
+    assert figures.decimate(x[:200], y[:200], 100)[0].size == 200  # <= 2 points a column
+    y[5] = np.nan
+    assert figures.decimate(x, y, 100)[0].size == x.size
+
+
+# -- caches --------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def jobs():
+    """One job of each figure the paper's Table 1 report draws, and three equations."""
+    result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "paper_table1.yaml"))
+    _, refs = pdf_exporter.document(result, report_context(result))
+    by_name: dict = {}
+    for ref in refs:
+        if ref.job[0] != "equation" or len(by_name.setdefault("equation", [])) < 3:
+            by_name.setdefault(ref.job[0], []).append(ref.job)
+    return [job for name in sorted(by_name) for job in by_name[name][:3]]
+
+
+def test_shared_mathtext_layouts_give_the_bytes_matplotlib_gives(jobs, monkeypatch):
+    shared = [figures.draw(j) for j in jobs]
+    again = [figures.draw(j) for j in jobs]  # now every layout comes from the cache
+    figures._equation_svg.cache_clear()
+    monkeypatch.setattr(MathTextParser, "_parse_cached", figures.MATPLOTLIB_PARSE)
+    own = [figures.draw(j) for j in jobs]
+    assert MathTextParser._parse_cached is figures.MATPLOTLIB_PARSE
+    for job, a, b, c in zip(jobs, shared, again, own, strict=True):
+        assert a == b == c, job[0]
+
+
+def test_an_equation_is_drawn_once_per_process(jobs):
+    tex = next(data["tex"] for name, data in jobs if name == "equation")
+    figures._equation_svg.cache_clear()
+    first = figures.equation({"tex": tex})
+    assert figures.equation({"tex": tex}) is first
+    assert figures._equation_svg.cache_info().hits == 1
+    assert first == figures._equation_svg.__wrapped__(tex, 11)
+
+
+def test_figures_keep_their_text_as_text(jobs):
+    svg = figures.draw(next(j for j in jobs if j[0] == "wheel_force"))
+    assert ">1000</text>" in svg  # a tick label of the time axis
+    assert 'id="DejaVuSans-' not in svg  # no glyph drawn as a path
+
+
+# -- SVG for WeasyPrint ----------------------------------------------------------------
+
+SMALL_SVG = """<?xml version="1.0" encoding="utf-8" standalone="no"?>
+<svg xmlns:xlink="http://www.w3.org/1999/xlink" width="10pt" height="10pt"
+     viewBox="0 0 10 10" xmlns="http://www.w3.org/2000/svg" version="1.1">
+ <metadata><rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#"/></metadata>
+ <g id="figure_1">
+  <g id="line2d_1"><path d="M 0 0 L 1 1" style="stroke: #000000"/></g>
+  <g id="kept" clip-path="url(#c1)"><path d="M 1 1 L 2 2"/></g>
+  <g id="text_1">
+   <text x="1" y="2" transform="rotate(-0 1 2)">10</text>
+   <g transform="translate(3 4)">
+    <text>
+     <tspan x="0" y="0" style="font-size: 8px">T</tspan>
+     <tspan x="4.9" y="0" style="font-size: 8px">\u00a0</tspan>
+    </text>
+   </g>
+  </g>
+  <g id="referenced"><use xlink:href="#referenced"/></g>
+ </g>
+ <defs><clipPath id="c1"><rect x="0" y="0" width="5" height="5"/></clipPath></defs>
+</svg>
+"""
+
+
+def test_compact_svg_leaves_out_what_paints_nothing():
+    out = figures.compact_svg(SMALL_SVG)
+    assert "metadata" not in out and "rdf" not in out
+    assert 'id="figure_1"' not in out and 'id="line2d_1"' not in out and 'id="text_1"' not in out
+    assert '<g id="kept" clip-path="url(#c1)">' in out  # a group that does something
+    assert '<g id="referenced">' in out
+    assert '<text x="1" y="2">10</text>' in out  # no rotate(-0)
+    assert '<g transform="translate(3 4)">' in out
+    glyphs = '<text><tspan x="0" y="0" style="font-size: 8px">T</tspan><tspan x="4.9"'
+    assert glyphs in out and "\u00a0</tspan></text>" in out  # the no-break space is a glyph
+    assert out.startswith('<svg width="10pt" height="10pt" viewBox="0 0 10 10" version="1.1"')
+    assert 'xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink">' in out
+    assert '<use xlink:href="#referenced" />' in out
+    # the painted elements, in their order
+    assert [m for m in ("M 0 0", "M 1 1", ">10<", ">T<", "<use") if m in out] == [
+        "M 0 0",
+        "M 1 1",
+        ">10<",
+        ">T<",
+        "<use",
+    ]
+
+
+def test_compact_svg_does_not_depend_on_elementtrees_registry(monkeypatch):
+    """Another library's prefixes (WeasyPrint registers some) change no byte."""
+    import xml.etree.ElementTree as ET
+
+    before = figures.compact_svg(SMALL_SVG)
+    monkeypatch.setattr(ET, "_namespace_map", dict(ET._namespace_map))  # restored after
+    ET.register_namespace("", "http://www.w3.org/1999/xhtml")
+    ET.register_namespace("svg", "http://www.w3.org/2000/svg")
+    assert figures.compact_svg(SMALL_SVG) == before
+
+
+def _painted(svg: str) -> list[tuple]:
+    """Every element that paints or defines something, in order, with what it says."""
+    import xml.etree.ElementTree as ET
+
+    out = []
+    root = ET.fromstring(svg)
+    skip = {id(e) for m in root.iter("{http://www.w3.org/2000/svg}metadata") for e in m.iter()}
+    for el in root.iter():
+        attrib = dict(el.attrib)
+        if attrib.get("transform", "").startswith("rotate(-0 "):
+            del attrib["transform"]
+        if id(el) in skip or (el.tag.endswith("}g") and set(attrib) <= {"id"}):
+            continue
+        out.append((el.tag, attrib, (el.text or "").strip()))
+    return out
+
+
+def test_compacted_figures_paint_the_same_elements(jobs, monkeypatch):
+    with monkeypatch.context() as m:
+        m.setattr(figures, "compact_svg", lambda svg: svg)
+        figures._equation_svg.cache_clear()
+        raw = [figures.draw(j) for j in jobs]
+    figures._equation_svg.cache_clear()
+    for job, svg in zip(jobs, raw, strict=True):
+        compact = figures.draw(job)
+        assert compact == figures.compact_svg(svg)
+        assert len(compact) < len(svg)
+        assert _painted(compact) == _painted(svg), job[0]
+
+
+def test_the_pool_draws_what_this_process_draws_and_unfreezes_it(jobs):
+    import gc
+
+    some = [j for j in jobs if j[0] in ("wheel_force", "phase_bars", "equation")][:4]
+    assert figures.draw_all(some, workers=2) == figures.draw_all(some, workers=1)
+    assert gc.get_freeze_count() == 0  # this process's collections see everything again
