@@ -496,3 +496,25 @@ def test_a_scenario_whose_only_studies_failed_has_a_studies_section():
     html = pdf_exporter.render_html(ctx)
     assert "This scenario defines no studies" not in html
     assert "Study mass-sweep (sweep) could not run" in html
+
+
+def test_a_sweep_says_which_vehicles_it_skipped(tmp_path, monkeypatch):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    vehicles = (
+        "\n  - {id: eq4, inherits: ref-1200, rolling_resistance: {model: static_kinetic}}"
+        "\n  - {id: rl, inherits: ref-1200, road_load: {f0_n: 120, f1_n_per_kmh: 0.6,"
+        " f2_n_per_kmh2: 0.03}}"
+    )
+    text = scenario_yaml(cycles="[us06]", extra=vehicles) + (
+        "\nstudies:\n  - {id: s, kind: sweep, field: mu_s, values: [0.01, 0.014]}\n"
+    )
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    result = roadload.run_scenario(roadload.load_scenario(path))
+    folder = write_report(result, tmp_path / "out", ["pdf"])
+    reader = pypdf.PdfReader(folder / "test.pdf")
+    words = " ".join(" ".join(_pages(reader)).split())
+    assert (
+        "Skipped ref-1200: its rolling_resistance model is 'speed_linear', which has no mu_s; "
+        "rl: it gives road_load coefficients instead"
+    ) in words
