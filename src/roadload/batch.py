@@ -29,6 +29,9 @@ from .yamlio import load_yaml_file
 StageCallback = Callable[[int, str], None]
 """Called with (the scenario's index in the batch, the stage it starts)."""
 
+EXPORTER_MODULES = {"xlsx": "roadload.exporters.workbook", "pdf": "roadload.exporters.pdf"}
+"""The heavy modules a format's writer imports (preloaded by a pool's server process)."""
+
 STAGES = ("load", "engine", "csv", "xlsx", "pdf")
 """The stages a scenario goes through, in order (``--check`` stops after ``load``)."""
 
@@ -353,7 +356,11 @@ def _pooled(plan: Plan, options, jobs, on_stage, done):
     method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
     ctx = multiprocessing.get_context(method)
     if method == "forkserver":
-        ctx.set_forkserver_preload(["roadload.batch"])
+        # the exporters' imports (matplotlib, WeasyPrint: about a second) paid once, in the
+        # server, rather than in every worker it forks
+        preload = ["roadload.batch"]
+        preload += [EXPORTER_MODULES[f] for f in options.formats if f in EXPORTER_MODULES]
+        ctx.set_forkserver_preload(preload)
     manager = ctx.Manager() if on_stage is not None else None
     queue = manager.Queue() if manager is not None else None
     pool = ProcessPoolExecutor(
