@@ -122,3 +122,15 @@ def test_csv_text_of_every_shipped_table_is_pandas_to_the_byte():
         frames += [s.table for s in result.studies]
         for df in frames:
             assert csv_text(df) == df.to_csv(index=False, lineterminator="\n"), path
+
+
+def test_csv_is_written_a_chunk_at_a_time_with_the_same_bytes(tmp_path, monkeypatch):
+    from roadload.exporters import tables
+
+    monkeypatch.setattr(tables, "CSV_CHUNK_ROWS", 7)  # 300 rows: 43 chunks, the last short
+    df = _awkward_frame(9)
+    df.loc[100, "label"] = "x\r"  # one chunk that only pandas writes right
+    expected = df.to_csv(index=False, lineterminator="\n")
+    assert csv_text(df) == expected
+    tables.write_csv(tmp_path / "t.csv", df)
+    assert (tmp_path / "t.csv").read_bytes() == expected.encode("utf-8")

@@ -719,9 +719,7 @@ def _sweep_section(study: StudyResult, num: _Numbers) -> dict:
     ]
     skipped = data.get("skipped") or []
     if skipped:  # a field only some vehicles have: the others are left out, and said
-        facts.append(
-            _fact("Skipped", "; ".join(f"{s['vehicle']}: {s['reason']}" for s in skipped))
-        )
+        facts.append(_fact("Skipped", "; ".join(f"{s['vehicle']}: {s['reason']}" for s in skipped)))
     if derived:
         facts.append(
             _fact(

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterator
 from pathlib import Path
 
 import pandas as pd
 
-from ..output import atomic_write_text, safe_name
+from ..output import atomic_write_text, safe_name, staged_file
 from ..run import ScenarioResult
 from .notes import cycle_record
 
@@ -40,27 +41,50 @@ def _cells(column: pd.Series) -> list[str] | None:
     return None
 
 
-def csv_text(df: pd.DataFrame) -> str:
-    """A table as written to CSV (exporters that embed CSV use this too).
+CSV_CHUNK_ROWS = 20_000
+"""Rows formatted at a time: memory for the text stays a few MB, whatever the table's length
+(a 1,000,000-row table formatted whole held 4.5 GB of cell strings)."""
 
-    Byte for byte what ``df.to_csv(index=False, lineterminator="\\n")`` writes
-    (repr-precision floats, round-trip exact; empty cells for missing values),
-    about twice as fast: pandas converts every float through ``astype(str)``,
-    which is most of the time of writing a per-interval table. A column of any
-    other dtype (or a table of one column, where the csv module quotes an empty
-    cell) is left to pandas.
+
+def csv_chunks(df: pd.DataFrame) -> Iterator[str]:
+    """A table's CSV text in pieces of at most :data:`CSV_CHUNK_ROWS` rows (header first).
+
+    Joined, byte for byte what ``df.to_csv(index=False, lineterminator="\\n")``
+    writes (repr-precision floats, round-trip exact; empty cells for missing
+    values), about twice as fast: pandas converts every float through
+    ``astype(str)``, which is most of the time of writing a per-interval table. A
+    column of any other dtype (or a table of one column, where the csv module
+    quotes an empty cell) is left to pandas.
     """
-    if len(df.columns) < 2 or not df.columns.is_unique:
-        return _pandas_csv(df)
-    columns = []
-    for name in df.columns:
-        cells = _cells(df[name])
-        if cells is None or not isinstance(name, str):
-            return _pandas_csv(df)
-        columns.append(cells)
-    lines = [",".join(_quoted(n) for n in df.columns)]
-    lines += [",".join(row) for row in zip(*columns, strict=True)]
-    return "\n".join(lines) + "\n"
+    fast = (
+        len(df.columns) >= 2
+        and df.columns.is_unique
+        and all(isinstance(n, str) for n in df.columns)
+        and all(_cells(df[n].iloc[:0]) is not None for n in df.columns)
+    )
+    if not fast:
+        yield _pandas_csv(df)
+        return
+    yield ",".join(_quoted(n) for n in df.columns) + "\n"
+    for start in range(0, len(df), CSV_CHUNK_ROWS):
+        part = df.iloc[start : start + CSV_CHUNK_ROWS]
+        columns = [_cells(part[n]) for n in df.columns]
+        if any(c is None for c in columns):  # a value that only pandas writes right
+            yield _pandas_csv(part).split("\n", 1)[1]
+            continue
+        yield "".join(",".join(row) + "\n" for row in zip(*columns, strict=True))
+
+
+def csv_text(df: pd.DataFrame) -> str:
+    """A table as written to CSV (see :func:`csv_chunks`; exporters that embed CSV use this)."""
+    return "".join(csv_chunks(df))
+
+
+def write_csv(path: Path, df: pd.DataFrame) -> None:
+    """Write a table as :func:`csv_text`, a chunk at a time, atomically."""
+    with staged_file(path) as tmp, open(tmp, "w", encoding="utf-8", newline="") as fh:
+        for chunk in csv_chunks(df):
+            fh.write(chunk)
 
 
 def _clean(value):
@@ -82,10 +106,10 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
     written = []
     for (vehicle_id, cycle_name), table in result.tables.items():
         path = table_path(folder, vehicle_id, cycle_name)
-        atomic_write_text(path, csv_text(table))
+        write_csv(path, table)
         written.append(path)
     for name, df in (("summary.csv", result.summary), ("summary_phases.csv", result.phases)):
-        atomic_write_text(folder / name, csv_text(df))
+        write_csv(folder / name, df)
         written.append(folder / name)
     doc = {
         "scenario": result.scenario.id,
@@ -109,14 +133,14 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
         # names built by appending: an id like "mass.v1" must not lose its ".v1"
         name = safe_name(study.id)
         studies = folder / "studies"
-        atomic_write_text(studies / f"{name}.csv", csv_text(study.table))
+        write_csv(studies / f"{name}.csv", study.table)
         # the JSON holds the study's details and, like the CSV, every row
         payload = {**_jsonable(study.data), "rows": _records(study.table)}
         text = json.dumps(payload, indent=2, ensure_ascii=False) + "\n"
         atomic_write_text(studies / f"{name}.json", text)
         written += [studies / f"{name}.csv", studies / f"{name}.json"]
         if study.series is not None:
-            atomic_write_text(studies / f"{name}_series.csv", csv_text(study.series))
+            write_csv(studies / f"{name}_series.csv", study.series)
             written.append(studies / f"{name}_series.csv")
     return written
 
