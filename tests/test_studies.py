@@ -14,7 +14,8 @@ from conftest import SCENARIOS, scenario_yaml
 from roadload.cli import main
 from roadload.cycles import load_builtin
 from roadload.engine import interval_table
-from roadload.studies import with_field
+from roadload.errors import InputFileError
+from roadload.studies import read_reference_series, with_field
 from roadload.summary import totals
 
 
@@ -605,3 +606,16 @@ def test_a_compare_study_wheel_radius_has_a_range():
         "s.yaml: studies[0] (c): wheel_radius_m: input should be greater than or equal to 0.05 "
         "(got 1e-300)"
     ]
+
+
+def test_a_reference_series_error_quotes_only_an_excerpt(tmp_path):
+    # a scenario from someone else must not make roadload print a whole line of a file
+    path = tmp_path / "ref.csv"
+    path.write_text("time_s," + "s" * 500 + "\n0,1\n1,2\n")
+    with pytest.raises(InputFileError) as err:
+        read_reference_series(path)
+    assert str(err.value) == (
+        f"{path}: row 1: unknown column '{'s' * 37}...': allowed: time_s, force_wheel_n, "
+        "force_rolling_n, force_aero_n, force_inertia_n, speed_kmh, fuel_l, "
+        "transmission_torque_nm"
+    )

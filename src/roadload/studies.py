@@ -21,6 +21,7 @@ from .columns import SUMMARY_FIELDS
 from .cycles import canonical_name, parse_number, read_csv_rows
 from .engine import interval_table, sweep_sums
 from .errors import InputFileError, RoadloadError
+from .inputs import quoted
 from .parameters import GAMMA_MODELS, ROLLING_MODELS, constant_parameters, vehicle_parameters
 from .problems import StudyFailure
 from .scenario import (
@@ -580,14 +581,14 @@ def read_reference_series(path: Path) -> pd.DataFrame:
     header = [h.strip() for h in header]
     twice = sorted({h for h in header if header.count(h) > 1})
     if twice:
-        raise InputFileError(path, "row 1", f"column {twice[0]!r} appears more than once")
+        raise InputFileError(path, "row 1", f"column {quoted(twice[0])} appears more than once")
     allowed = ["time_s", *REFERENCE_SIGNALS, TORQUE_COLUMN]
     for h in header:
         if h not in allowed:
             close = difflib.get_close_matches(h, allowed, n=1)
             hint = f"did you mean '{close[0]}'? " if close else ""
             raise InputFileError(
-                path, "row 1", f"unknown column {h!r}: {hint}allowed: {', '.join(allowed)}"
+                path, "row 1", f"unknown column {quoted(h)}: {hint}allowed: {', '.join(allowed)}"
             )
     if "time_s" not in header:
         raise InputFileError(path, "row 1", "no 'time_s' column")
@@ -599,7 +600,7 @@ def read_reference_series(path: Path) -> pd.DataFrame:
                 data[r, j] = parse_number(cell)
             except ValueError:
                 raise InputFileError(
-                    path, f"row {line}", f"column '{name}': {cell!r} is not a finite number"
+                    path, f"row {line}", f"column '{name}': {quoted(cell)} is not a finite number"
                 ) from None
     df = pd.DataFrame(data, columns=header)
     bad = np.flatnonzero(np.diff(df["time_s"].to_numpy()) <= 0)
