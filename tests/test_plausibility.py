@@ -29,7 +29,7 @@ def _vehicle(**change):
 
 def _vehicle_warn(**change) -> list[tuple[str, str | None, str]]:
     scenario = _vehicle(**change)
-    out = vehicle_warnings(scenario.vehicles[0], scenario.path, "vehicles[0] (ref-1200)")
+    out = vehicle_warnings(scenario.vehicles[0], scenario.path, "vehicles[0]")
     return [(w.code, w.where, w.message) for w in out]
 
 
@@ -161,7 +161,11 @@ def test_slow_cycle_of_ten_minutes_or_fast_cycle_is_silent():
 @pytest.mark.parametrize("mass", ["299", "60001"])
 def test_mass_outside_the_range_warns(mass):
     assert _vehicle_warn(mass_kg=mass) == [
-        ("mass", "vehicles[0] (ref-1200).mass_kg", f"{mass} kg is outside 300 to 60,000 kg")
+        (
+            "mass",
+            "vehicles[0].mass_kg",
+            f"{mass} kg (vehicle 'ref-1200') is outside 300 to 60,000 kg",
+        )
     ]
 
 
@@ -180,8 +184,9 @@ def test_efficiency_below_01_warns(name):
     assert _vehicle_warn(**{name: "0.09"}) == [
         (
             "efficiency",
-            f"vehicles[0] (ref-1200).{name}",
-            "0.09 is below 0.1: give the efficiency as a fraction (0.24, not 24 or 0.0024)",
+            f"vehicles[0].{name}",
+            "0.09 (vehicle 'ref-1200') is below 0.1: give the efficiency as a fraction (0.24, "
+            "not 24 or 0.0024)",
         )
     ]
 
@@ -205,17 +210,17 @@ def test_scenario_warnings_cycles_first_then_vehicles_and_run_keeps_them():
     result = roadload.run_scenario(scenario)
     assert [(w.code, w.where) for w in result.warnings] == [
         ("acceleration", "cycles[0] (jump)"),
-        ("mass", "vehicles[0] (ref-1200).mass_kg"),
+        ("mass", "vehicles[0].mass_kg"),
     ]
     assert result.warnings == scenario_warnings(scenario, result.cycle_facts)
     assert str(result.warnings[1]) == (
-        "<scenario>: vehicles[0] (ref-1200).mass_kg: 100 kg is outside 300 to 60,000 kg"
+        "<scenario>: vehicles[0].mass_kg: 100 kg (vehicle 'ref-1200') is outside 300 to 60,000 kg"
     )
     assert result.warnings[1].as_dict() == {
         "code": "mass",
         "file": None,
-        "where": "vehicles[0] (ref-1200).mass_kg",
-        "message": "100 kg is outside 300 to 60,000 kg",
+        "where": "vehicles[0].mass_kg",
+        "message": "100 kg (vehicle 'ref-1200') is outside 300 to 60,000 kg",
     }
 
 

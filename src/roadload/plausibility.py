@@ -78,7 +78,9 @@ def cycle_warnings(cycle: Cycle, facts: CycleFacts, file, where: str) -> list[In
 
 
 def vehicle_warnings(vehicle, file, where: str) -> list[InputWarning]:
-    """Warnings about one vehicle's inputs (``vehicle`` is a validated scenario vehicle)."""
+    """Warnings about one vehicle's inputs (``vehicle`` is a validated scenario vehicle;
+    ``where`` its place in the file, ``vehicles[0]``: the warning names the field below it)."""
+    who = f"(vehicle {vehicle.id!r})"
     out = []
     low, high = MASS_RANGE_KG
     if not low <= vehicle.mass_kg <= high:
@@ -87,7 +89,7 @@ def vehicle_warnings(vehicle, file, where: str) -> list[InputWarning]:
                 "mass",
                 file,
                 f"{where}.mass_kg",
-                f"{vehicle.mass_kg:g} kg is outside {low:g} to {high:,.0f} kg",
+                f"{vehicle.mass_kg:g} kg {who} is outside {low:g} to {high:,.0f} kg",
             )
         )
     for name in EFFICIENCY_FIELDS:
@@ -98,8 +100,8 @@ def vehicle_warnings(vehicle, file, where: str) -> list[InputWarning]:
                     "efficiency",
                     file,
                     f"{where}.{name}",
-                    f"{value:g} is below {MIN_EFFICIENCY:g}: give the efficiency as a fraction "
-                    "(0.24, not 24 or 0.0024)",
+                    f"{value:g} {who} is below {MIN_EFFICIENCY:g}: give the efficiency as a "
+                    "fraction (0.24, not 24 or 0.0024)",
                 )
             )
     return out
@@ -112,7 +114,7 @@ def scenario_warnings(scenario, facts: dict[str, CycleFacts]) -> list[InputWarni
         where = f"cycles[{i}] ({cycle.name})"
         out += cycle_warnings(cycle, facts[cycle.name], scenario.path, where)
     for i, vehicle in enumerate(scenario.vehicles):
-        out += vehicle_warnings(vehicle, scenario.path, f"vehicles[{i}] ({vehicle.id})")
+        out += vehicle_warnings(vehicle, scenario.path, f"vehicles[{i}]")
     return out
 
 
