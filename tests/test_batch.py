@@ -8,23 +8,8 @@ import subprocess
 import sys
 import time
 
-from click.testing import CliRunner
-
-from conftest import SCENARIOS, scenario_yaml
+from conftest import SCENARIOS, run, scenario_yaml, tree
 from roadload.batch import BatchOptions, run_batch
-from roadload.cli import main
-
-
-def run(*args):
-    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
-
-
-def tree(folder):
-    return {
-        p.relative_to(folder).as_posix(): p.read_bytes()
-        for p in folder.rglob("*")
-        if p.is_file() and not p.name.startswith(".")
-    }
 
 
 def batch_files(tmp_path):

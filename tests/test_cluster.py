@@ -17,12 +17,10 @@ import time
 
 import distributed  # in the test extra: the cluster tests run in CI, never skipped
 import pytest
-from click.testing import CliRunner
 
 from _problem_scenario import ONLY_FAILING, problem_text
-from conftest import scenario_yaml
+from conftest import run, scenario_yaml, tree
 from roadload import cluster as cluster_mod
-from roadload.cli import main
 from roadload.inputs import sha256_of
 from roadload.reportdir import MANIFEST
 
@@ -65,19 +63,6 @@ def cluster():
     ):
         client.wait_for_workers(2, timeout=30)
         yield local, client
-
-
-def run(*args):
-    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
-
-
-def tree(folder):
-    """Every file below ``folder`` but roadload's hidden ones (relative path -> bytes)."""
-    return {
-        p.relative_to(folder).as_posix(): p.read_bytes()
-        for p in folder.rglob("*")
-        if p.is_file() and not p.name.startswith(".")
-    }
 
 
 def scenario_files(folder, masses, cycles="[us06]"):

@@ -11,11 +11,9 @@ import sys
 import textwrap
 
 import pytest
-from click.testing import CliRunner
 
 import roadload
-from conftest import scenario_yaml
-from roadload.cli import main
+from conftest import run, scenario_yaml
 from roadload.errors import OutputError, UsageError
 from roadload.inputs import sha256_of
 from roadload.reportdir import MANIFEST, STAGE_PREFIX, is_own_name, open_folder
@@ -29,10 +27,6 @@ vehicles:
      driveline_efficiency: 0.92, recovery_efficiency: 0.65, fuel: E10}
   - {id: b, inherits: a, mass_kg: 1500}
 """
-
-
-def run(*args):
-    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
 
 
 def files_of(folder):

@@ -20,7 +20,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import RoadloadError
-from .plausibility import scenario_warnings
 from .report import FORMATS, preflight, write_report
 from .run import run_scenario
 from .scenario import Scenario, load_scenario, output_key
@@ -132,9 +131,8 @@ def admit(outcome: Outcome, options: BatchOptions) -> Scenario | None:
     path = outcome.path
     scenario = load_scenario(path)
     outcome.scenario_id = scenario.id
-    facts = {c.name: c.facts() for c in scenario.cycles}
-    outcome.facts = [format_facts(name, f) for name, f in facts.items()]
-    warnings = scenario_warnings(scenario, facts)
+    outcome.facts = [format_facts(name, f) for name, f in scenario.cycle_facts.items()]
+    warnings = scenario.warnings
     for w in warnings:
         outcome.lines.append(("err", f"{'error' if options.strict else 'warning'}: {w}"))
     if options.strict and warnings:
@@ -204,10 +202,12 @@ def _peek(path: Path) -> tuple[str | None, float]:
     if not isinstance(raw, dict):
         return None, 0.0
     sid = raw.get("scenario")
-    n = [len(raw.get(k) or []) if isinstance(raw.get(k), list) else 1 for k in ("vehicles",)]
-    cycles = raw.get("cycles") if isinstance(raw.get("cycles"), list) else []
-    studies = raw.get("studies") if isinstance(raw.get("studies"), list) else []
-    return (sid if isinstance(sid, str) else None), n[0] * max(len(cycles), 1) + 2 * len(studies)
+
+    def count(key: str) -> int:
+        return len(raw[key]) if isinstance(raw.get(key), list) else 0
+
+    cost = max(count("vehicles"), 1) * max(count("cycles"), 1) + 2 * count("studies")
+    return (sid if isinstance(sid, str) else None), cost
 
 
 _BUSY = False
@@ -304,7 +304,6 @@ class Plan:
             if self.keys[i] is not None:
                 self.groups.setdefault(self.keys[i], []).append(i)
         self.waiting: list[int] = sorted(range(len(paths)), key=lambda i: (-self.cost[i], i))
-        self.running_keys: set[str] = set()
 
     def refused(self, i: int) -> bool:
         """Refuse file ``i`` (as an outcome) if a valid earlier file writes its folder."""
@@ -325,7 +324,6 @@ class Plan:
     def record(self, o: Outcome) -> None:
         self.outcomes[o.index] = o
         key = self.keys[o.index]
-        self.running_keys.discard(key)
         if key is not None and o.scenario_id is not None:
             self.claimed.setdefault(key, o.path)
 
@@ -342,8 +340,6 @@ class Plan:
             if self.refused(i):
                 yield -1 - i  # a refusal: already an outcome
                 continue
-            if key is not None:
-                self.running_keys.add(key)
             yield i
 
     def ready(self) -> Iterator[Outcome]:

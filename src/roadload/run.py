@@ -9,7 +9,6 @@ import pandas as pd
 from .cycles import CycleFacts, canonical_name
 from .engine import interval_table
 from .errors import UnknownResultError
-from .plausibility import scenario_warnings
 from .problems import InputWarning, StudyFailure
 from .scenario import Scenario
 from .studies import StudyResult, run_studies
@@ -101,6 +100,7 @@ def run_scenario(scenario: Scenario) -> ScenarioResult:
         summary = summary[list(SUMMARY_COLUMNS)]
     phases = pd.DataFrame(phase_rows, columns=list(PHASE_COLUMNS))
     studies, failures = run_studies(scenario)
-    facts = {c.name: c.facts() for c in scenario.cycles}
-    warnings = scenario_warnings(scenario, facts)
-    return ScenarioResult(scenario, tables, summary, phases, studies, failures, facts, warnings)
+    return ScenarioResult(
+        scenario, tables, summary, phases, studies, failures, scenario.cycle_facts,
+        scenario.warnings,
+    )  # fmt: skip

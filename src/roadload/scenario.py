@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import datetime
 import difflib
+import functools
 import itertools
 import numbers
 from collections.abc import Mapping, Sequence
@@ -44,7 +45,8 @@ from .errors import InputFileError, ScenarioError, UnknownResultError
 from .fuels import BUILTIN_FUELS
 from .inputs import is_inside, read_text
 from .output import safe_name
-from .problems import StudyFailure
+from .plausibility import scenario_warnings
+from .problems import InputWarning, StudyFailure
 from .units import KM_PER_MILE, N_PER_LBF, SPEED_UNITS_TO_KMH
 from .yamlio import MAX_YAML_BYTES, load_yaml_file, load_yaml_text
 
@@ -123,6 +125,10 @@ class Limit:
 
 _GAMMA_POLE_KMH = eq.GAMMA_SPEED_B_KMH / eq.GAMMA_SPEED_A  # Eq. (8) diverges at 5.118 km/h
 
+_DIVISOR_EFFICIENCY = Limit(
+    0.01, 1, "-", "a fraction; below 1 % Eq. (15)'s divisor nears 0 (a percentage typed?)"
+)
+
 LIMITS: dict[str, Limit] = {
     "mass_kg": Limit(1, 1_000_000, "kg", "a 1 kg model car to a 1000 t train"),
     "drag_coefficient": Limit(
@@ -131,12 +137,8 @@ LIMITS: dict[str, Limit] = {
     "frontal_area_m2": Limit(
         0, 100, "m2", "a large truck is about 10 m2; beyond 100 is a typo", low_inclusive=False
     ),
-    "engine_efficiency": Limit(
-        0.01, 1, "-", "a fraction; below 1 % Eq. (15)'s divisor nears 0 (a percentage typed?)"
-    ),
-    "driveline_efficiency": Limit(
-        0.01, 1, "-", "a fraction; below 1 % Eq. (15)'s divisor nears 0 (a percentage typed?)"
-    ),
+    "engine_efficiency": _DIVISOR_EFFICIENCY,
+    "driveline_efficiency": _DIVISOR_EFFICIENCY,
     "recovery_efficiency": Limit(
         0, 1, "-", "a fraction; it only scales the saving of Eq. (20)", low_inclusive=False
     ),
@@ -593,6 +595,16 @@ class Scenario:
         """Valid studies with their index in the file."""
         self.study_errors: tuple[StudyFailure, ...] = tuple(study_errors)
         """The studies that failed validation (the rest still runs)."""
+
+    @functools.cached_property
+    def cycle_facts(self) -> dict[str, cyc.CycleFacts]:
+        """What each cycle's trace holds (duration, distance, extremes), by name."""
+        return {c.name: c.facts() for c in self.cycles}
+
+    @functools.cached_property
+    def warnings(self) -> list[InputWarning]:
+        """Inputs accepted but implausible (:mod:`roadload.plausibility`), found once."""
+        return scenario_warnings(self, self.cycle_facts)
 
     @property
     def input_files(self) -> list[Path]:
