@@ -8,6 +8,7 @@ import pytest
 
 import roadload
 from conftest import SCENARIOS, scenario_yaml
+from roadload import models
 from roadload.errors import ScenarioError
 from roadload.fuels import BUILTIN_FUELS
 from roadload.scenario import LIMITS
@@ -70,7 +71,7 @@ def vehicle_with(old: str, new: str) -> str:
         (
             vehicle_with("fuel: E10", "fuel: E10\n    rolling_resistance: {model: magic}"),
             "s.yaml: vehicles[0].rolling_resistance: unknown model 'magic'; allowed: "
-            "'speed_linear', 'static_kinetic', 'constant'",
+            "'speed_linear', 'static_kinetic', 'speed_quadratic', 'constant'",
         ),
         (
             vehicle_with("fuel: E10", "fuel: E10\n    rolling_resistance: {model: constant}"),
@@ -254,14 +255,17 @@ TABLE1 = {
 }
 ROAD_LOAD_SI = {"f0_n": 120.0, "f1_n_per_kmh": 0.6, "f2_n_per_kmh2": 0.03}
 ROAD_LOAD_US = {"f0_lbf": 27.0, "f1_lbf_per_mph": 0.2, "f2_lbf_per_mph2": 0.02}
-MODEL_OF = {
-    "f_r": ("rolling_resistance", "constant"),
-    "mu_s": ("rolling_resistance", "static_kinetic"),
-    "mu_k": ("rolling_resistance", "static_kinetic"),
-    "reference_speed_kmh": ("rotating_masses", "speed_based"),
-    "overall_ratio": ("rotating_masses", "gear_ratio"),
-    "gamma": ("rotating_masses", "constant"),
-}
+
+
+def model_with(head: str, leaf: str) -> dict:
+    """The first registered model of aspect ``head`` with parameter ``leaf``, its other
+    required parameters at the middle of their range (a valid value)."""
+    model = next(m for m in models.of_aspect(head) if leaf in {p.name for p in m.parameters})
+    out: dict = {"model": model.name}
+    for p in model.parameters:
+        if p.default is None and p.name != leaf:
+            out[p.name] = (p.limit.low + p.limit.high) / 2
+    return out
 
 
 def scenario_with(path: str, value) -> tuple[dict, str]:
@@ -276,9 +280,7 @@ def scenario_with(path: str, value) -> tuple[dict, str]:
         vehicle["fuel"] = {"density_kg_m3": 754, "gcv_mj_kg": 46.4, leaf: value}
         return doc, f"vehicles[0].fuel.{leaf}"
     if head in ("rolling_resistance", "rotating_masses"):
-        defaults = {"f_r": 0.01, "overall_ratio": 12, "gamma": 1.1}
-        model = MODEL_OF[leaf][1]
-        vehicle[head] = {"model": model, **({leaf: defaults[leaf]} if leaf in defaults else {})}
+        vehicle[head] = model_with(head, leaf)
         vehicle[head][leaf] = value
         return doc, f"vehicles[0].{head}.{leaf}"
     if head == "road_load":

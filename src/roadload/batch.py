@@ -20,9 +20,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import RoadloadError
+from .naming import output_key
 from .report import FORMATS, preflight, write_report
 from .run import run_scenario
-from .scenario import Scenario, load_scenario, output_key
+from .scenario import Scenario, load_scenario
 from .yamlio import load_yaml_file
 
 StageCallback = Callable[[int, str], None]

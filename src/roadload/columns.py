@@ -19,7 +19,12 @@ depends on the model the vehicle chose take it from :data:`MODEL_FORMULAS`.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+
+from . import equations as eq
+from .models import MODELS, Computation, Model
+from .units import speed_m_s_from_kmh
 
 
 @dataclass(frozen=True)
@@ -29,24 +34,53 @@ class Column:
     symbol: str
     description: str
     equation: str = ""
-    formula: str | None = None
-    """Spreadsheet formula template; None for an input (a value from the cycle)."""
-    first: str | None = None
-    """Formula template of the first row, if it differs from ``formula``."""
+    computation: Computation | None = None
+    """How the engine and the workbook compute it; None: an input (from the cycle), or
+    a column that the vehicle's model computes (``model``)."""
     number_format: str = "0.000"
     model: str | None = None
-    """If set, the formula comes from MODEL_FORMULAS[name][vehicle's model]."""
+    """The aspect (:data:`roadload.models.ASPECTS`) whose model computes this column."""
+
+    @property
+    def formula(self) -> str | None:
+        """Spreadsheet formula template; None for an input or a model's column."""
+        return self.computation.formula if self.computation else None
+
+    @property
+    def first(self) -> str | None:
+        """Formula template of the first row, if it differs from ``formula``."""
+        return self.computation.first if self.computation else None
+
+
+def _c(function, args, formula, first=None) -> Computation:
+    return Computation(function, tuple(args), formula, first)
+
+
+def _hybrid_fuel_cum_l(fuel_l, fuel_saved_l):
+    return eq.cumulative(eq.hybrid_fuel_l(fuel_l, fuel_saved_l))
 
 
 COLUMNS: tuple[Column, ...] = (
-    Column("time_s", "s", "t", "time at the end of the interval", number_format="0.0"),
-    Column("speed_kmh", "km/h", "V", "speed at the end of the interval", number_format="0.00"),
+    Column(
+        "time_s",
+        "s",
+        "t",
+        "time at the end of the interval",
+        number_format="0.0",
+    ),
+    Column(
+        "speed_kmh",
+        "km/h",
+        "V",
+        "speed at the end of the interval",
+        number_format="0.00",
+    ),
     Column(
         "speed_m_s",
         "m/s",
         "v",
         "speed at the end of the interval",
-        formula="{speed_kmh}/3.6",
+        computation=_c(speed_m_s_from_kmh, ("speed_kmh",), "{speed_kmh}/3.6"),
         number_format="0.0000",
     ),
     Column(
@@ -54,8 +88,7 @@ COLUMNS: tuple[Column, ...] = (
         "s",
         "dt",
         "length of the interval",
-        formula="{time_s}-{time_s@prev}",
-        first="0",
+        computation=_c(eq.interval_length_s, ("time_s",), "{time_s}-{time_s@prev}", first="0"),
         number_format="0.00",
     ),
     Column(
@@ -63,8 +96,12 @@ COLUMNS: tuple[Column, ...] = (
         "m/s2",
         "a",
         "mean acceleration over the interval, dv/dt",
-        formula="({speed_m_s}-{speed_m_s@prev})/{dt_s}",
-        first="0",
+        computation=_c(
+            eq.acceleration_m_s2,
+            ("speed_m_s", "dt_s"),
+            "({speed_m_s}-{speed_m_s@prev})/{dt_s}",
+            first="0",
+        ),
         number_format="0.0000",
     ),
     Column(
@@ -72,8 +109,12 @@ COLUMNS: tuple[Column, ...] = (
         "m",
         "dd",
         "distance over the interval (trapezoid)",
-        formula="({speed_m_s}+{speed_m_s@prev})/2*{dt_s}",
-        first="0",
+        computation=_c(
+            eq.interval_distance_m,
+            ("speed_m_s", "dt_s"),
+            "({speed_m_s}+{speed_m_s@prev})/2*{dt_s}",
+            first="0",
+        ),
         number_format="0.000",
     ),
     Column(
@@ -81,11 +122,18 @@ COLUMNS: tuple[Column, ...] = (
         "km",
         "d",
         "distance from the start of the cycle",
-        formula="{distance_km@prev}+{dist_m}/1000",
-        first="{dist_m}/1000",
+        computation=_c(
+            eq.distance_km, ("dist_m",), "{distance_km@prev}+{dist_m}/1000", first="{dist_m}/1000"
+        ),
         number_format="0.0000",
     ),
-    Column("grade", "-", "p", "road grade (fraction; sin a = tan a = p)", number_format="0.0000"),
+    Column(
+        "grade",
+        "-",
+        "p",
+        "road grade (fraction; sin a = tan a = p)",
+        number_format="0.0000",
+    ),
     Column(
         "f_r",
         "-",
@@ -110,7 +158,11 @@ COLUMNS: tuple[Column, ...] = (
         "R_r",
         "rolling resistance",
         equation="Eq. (2)",
-        formula="{f_r}*{vehicle:mass_kg}*{const:g_m_s2}",
+        computation=_c(
+            eq.force_rolling_n,
+            ("f_r", "vehicle:mass_kg", "const:g_m_s2"),
+            "{f_r}*{vehicle:mass_kg}*{const:g_m_s2}",
+        ),
         number_format="0.00",
     ),
     Column(
@@ -119,7 +171,7 @@ COLUMNS: tuple[Column, ...] = (
         "R_a",
         "aerodynamic resistance",
         equation="Eq. (5)",
-        model="aero",
+        model="road_terms",
         number_format="0.00",
     ),
     Column(
@@ -128,7 +180,11 @@ COLUMNS: tuple[Column, ...] = (
         "R_g",
         "grade resistance",
         equation="Eq. (6)",
-        formula="{vehicle:mass_kg}*{const:g_m_s2}*{grade}",
+        computation=_c(
+            eq.force_grade_n,
+            ("vehicle:mass_kg", "grade", "const:g_m_s2"),
+            "{vehicle:mass_kg}*{const:g_m_s2}*{grade}",
+        ),
         number_format="0.00",
     ),
     Column(
@@ -137,7 +193,11 @@ COLUMNS: tuple[Column, ...] = (
         "m gamma a",
         "inertia force, rotating masses included",
         equation="Eq. (1)",
-        formula="{vehicle:mass_kg}*{gamma}*{accel_m_s2}",
+        computation=_c(
+            eq.force_inertia_n,
+            ("vehicle:mass_kg", "gamma", "accel_m_s2"),
+            "{vehicle:mass_kg}*{gamma}*{accel_m_s2}",
+        ),
         number_format="0.00",
     ),
     Column(
@@ -146,8 +206,11 @@ COLUMNS: tuple[Column, ...] = (
         "F_W,X",
         "longitudinal wheel force",
         equation="Eq. (1)/(9)",
-        formula="{force_rolling_n}*SIGN({speed_m_s})+{force_aero_n}+{force_grade_n}"
-        "+{force_inertia_n}",
+        computation=_c(
+            eq.force_wheel_n,
+            ("force_rolling_n", "force_aero_n", "force_grade_n", "force_inertia_n", "speed_m_s"),
+            "{force_rolling_n}*SIGN({speed_m_s})+{force_aero_n}+{force_grade_n}+{force_inertia_n}",
+        ),
         number_format="0.00",
     ),
     Column(
@@ -156,7 +219,11 @@ COLUMNS: tuple[Column, ...] = (
         "G",
         "gradeability the interval requires",
         equation="Eq. (10)",
-        formula="{grade}+{gamma}/{const:g_m_s2}*{accel_m_s2}",
+        computation=_c(
+            eq.gradeability_required,
+            ("grade", "gamma", "accel_m_s2", "const:g_m_s2"),
+            "{grade}+{gamma}/{const:g_m_s2}*{accel_m_s2}",
+        ),
         number_format="0.0000",
     ),
     Column(
@@ -165,7 +232,11 @@ COLUMNS: tuple[Column, ...] = (
         "W_r",
         "work of the rolling resistance",
         equation="Eq. (12)",
-        formula="{force_rolling_n}*{dist_m}*SIGN({speed_m_s})",
+        computation=_c(
+            eq.work_rolling_j,
+            ("force_rolling_n", "dist_m", "speed_m_s"),
+            "{force_rolling_n}*{dist_m}*SIGN({speed_m_s})",
+        ),
         number_format="0.0",
     ),
     Column(
@@ -174,7 +245,7 @@ COLUMNS: tuple[Column, ...] = (
         "W_a",
         "work of the aerodynamic resistance",
         equation="Eq. (13)",
-        formula="{force_aero_n}*{dist_m}",
+        computation=_c(eq.work_aero_j, ("force_aero_n", "dist_m"), "{force_aero_n}*{dist_m}"),
         number_format="0.0",
     ),
     Column(
@@ -183,7 +254,7 @@ COLUMNS: tuple[Column, ...] = (
         "W_g",
         "work of the grade resistance",
         equation="Eq. (6) x dd",
-        formula="{force_grade_n}*{dist_m}",
+        computation=_c(eq.work_grade_j, ("force_grade_n", "dist_m"), "{force_grade_n}*{dist_m}"),
         number_format="0.0",
     ),
     Column(
@@ -192,7 +263,9 @@ COLUMNS: tuple[Column, ...] = (
         "W_i",
         "work of the inertia force",
         equation="Eq. (14)",
-        formula="{force_inertia_n}*{dist_m}",
+        computation=_c(
+            eq.work_inertia_j, ("force_inertia_n", "dist_m"), "{force_inertia_n}*{dist_m}"
+        ),
         number_format="0.0",
     ),
     Column(
@@ -201,7 +274,11 @@ COLUMNS: tuple[Column, ...] = (
         "W",
         "total work at the wheel",
         equation="Eq. (16)",
-        formula="{work_rolling_j}+{work_aero_j}+{work_grade_j}+{work_inertia_j}",
+        computation=_c(
+            eq.work_j,
+            ("work_rolling_j", "work_aero_j", "work_grade_j", "work_inertia_j"),
+            "{work_rolling_j}+{work_aero_j}+{work_grade_j}+{work_inertia_j}",
+        ),
         number_format="0.0",
     ),
     Column(
@@ -210,7 +287,7 @@ COLUMNS: tuple[Column, ...] = (
         "W+",
         "work the powertrain supplies, max(W, 0)",
         equation="Eq. (16)",
-        formula="MAX({work_j},0)",
+        computation=_c(eq.traction_work_j, ("work_j",), "MAX({work_j},0)"),
         number_format="0.0",
     ),
     Column(
@@ -219,7 +296,7 @@ COLUMNS: tuple[Column, ...] = (
         "W_i,s",
         "work braking could recover, max(-W, 0)",
         equation="Eq. (19)",
-        formula="MAX(-{work_j},0)",
+        computation=_c(eq.recoverable_work_j, ("work_j",), "MAX(-{work_j},0)"),
         number_format="0.0",
     ),
     Column(
@@ -228,8 +305,17 @@ COLUMNS: tuple[Column, ...] = (
         "Q_i",
         "fuel burnt over the interval",
         equation="Eq. (15)",
-        formula="{traction_work_j}/1000000*1000/({vehicle:fuel_density_kg_m3}"
-        "*{vehicle:gcv_mj_kg}*{vehicle:engine_efficiency}*{vehicle:driveline_efficiency})",
+        computation=_c(
+            eq.fuel_l,
+            (
+                "traction_work_j",
+                "vehicle:fuel_density_kg_m3",
+                "vehicle:gcv_mj_kg",
+                "vehicle:engine_efficiency",
+                "vehicle:driveline_efficiency",
+            ),
+            "{traction_work_j}/1000000*1000/({vehicle:fuel_density_kg_m3}*{vehicle:gcv_mj_kg}*{vehicle:engine_efficiency}*{vehicle:driveline_efficiency})",
+        ),
         number_format="0.000000",
     ),
     Column(
@@ -238,9 +324,18 @@ COLUMNS: tuple[Column, ...] = (
         "Q_i,s",
         "fuel a mild hybrid saves over the interval",
         equation="Eq. (20)",
-        formula="{recoverable_work_j}/1000000*1000/({vehicle:fuel_density_kg_m3}"
-        "*{vehicle:gcv_mj_kg}*{vehicle:engine_efficiency}*{vehicle:driveline_efficiency})"
-        "*{vehicle:recovery_efficiency}*{vehicle:driveline_efficiency}",
+        computation=_c(
+            eq.fuel_saved_l,
+            (
+                "recoverable_work_j",
+                "vehicle:fuel_density_kg_m3",
+                "vehicle:gcv_mj_kg",
+                "vehicle:engine_efficiency",
+                "vehicle:driveline_efficiency",
+                "vehicle:recovery_efficiency",
+            ),
+            "{recoverable_work_j}/1000000*1000/({vehicle:fuel_density_kg_m3}*{vehicle:gcv_mj_kg}*{vehicle:engine_efficiency}*{vehicle:driveline_efficiency})*{vehicle:recovery_efficiency}*{vehicle:driveline_efficiency}",
+        ),
         number_format="0.000000",
     ),
     Column(
@@ -248,8 +343,12 @@ COLUMNS: tuple[Column, ...] = (
         "J",
         "sum W_r",
         "cumulative work of the rolling resistance",
-        formula="{work_rolling_cum_j@prev}+{work_rolling_j}",
-        first="{work_rolling_j}",
+        computation=_c(
+            eq.cumulative,
+            ("work_rolling_j",),
+            "{work_rolling_cum_j@prev}+{work_rolling_j}",
+            first="{work_rolling_j}",
+        ),
         number_format="0",
     ),
     Column(
@@ -257,8 +356,12 @@ COLUMNS: tuple[Column, ...] = (
         "J",
         "sum W_a",
         "cumulative work of the aerodynamic resistance",
-        formula="{work_aero_cum_j@prev}+{work_aero_j}",
-        first="{work_aero_j}",
+        computation=_c(
+            eq.cumulative,
+            ("work_aero_j",),
+            "{work_aero_cum_j@prev}+{work_aero_j}",
+            first="{work_aero_j}",
+        ),
         number_format="0",
     ),
     Column(
@@ -266,8 +369,12 @@ COLUMNS: tuple[Column, ...] = (
         "J",
         "sum W_g",
         "cumulative work of the grade resistance",
-        formula="{work_grade_cum_j@prev}+{work_grade_j}",
-        first="{work_grade_j}",
+        computation=_c(
+            eq.cumulative,
+            ("work_grade_j",),
+            "{work_grade_cum_j@prev}+{work_grade_j}",
+            first="{work_grade_j}",
+        ),
         number_format="0",
     ),
     Column(
@@ -275,8 +382,12 @@ COLUMNS: tuple[Column, ...] = (
         "J",
         "sum W_i",
         "cumulative work of the inertia force",
-        formula="{work_inertia_cum_j@prev}+{work_inertia_j}",
-        first="{work_inertia_j}",
+        computation=_c(
+            eq.cumulative,
+            ("work_inertia_j",),
+            "{work_inertia_cum_j@prev}+{work_inertia_j}",
+            first="{work_inertia_j}",
+        ),
         number_format="0",
     ),
     Column(
@@ -284,8 +395,12 @@ COLUMNS: tuple[Column, ...] = (
         "J",
         "sum W+",
         "cumulative traction work",
-        formula="{traction_work_cum_j@prev}+{traction_work_j}",
-        first="{traction_work_j}",
+        computation=_c(
+            eq.cumulative,
+            ("traction_work_j",),
+            "{traction_work_cum_j@prev}+{traction_work_j}",
+            first="{traction_work_j}",
+        ),
         number_format="0",
     ),
     Column(
@@ -293,8 +408,12 @@ COLUMNS: tuple[Column, ...] = (
         "J",
         "sum W_i,s",
         "cumulative recoverable work",
-        formula="{recoverable_work_cum_j@prev}+{recoverable_work_j}",
-        first="{recoverable_work_j}",
+        computation=_c(
+            eq.cumulative,
+            ("recoverable_work_j",),
+            "{recoverable_work_cum_j@prev}+{recoverable_work_j}",
+            first="{recoverable_work_j}",
+        ),
         number_format="0",
     ),
     Column(
@@ -303,8 +422,7 @@ COLUMNS: tuple[Column, ...] = (
         "sum Q",
         "cumulative fuel, conventional",
         equation="Eq. (15)",
-        formula="{fuel_cum_l@prev}+{fuel_l}",
-        first="{fuel_l}",
+        computation=_c(eq.cumulative, ("fuel_l",), "{fuel_cum_l@prev}+{fuel_l}", first="{fuel_l}"),
         number_format="0.0000",
     ),
     Column(
@@ -313,8 +431,12 @@ COLUMNS: tuple[Column, ...] = (
         "sum (Q - Q_s)",
         "cumulative fuel, mild hybrid",
         equation="Eq. (15), (20)",
-        formula="{hybrid_fuel_cum_l@prev}+{fuel_l}-{fuel_saved_l}",
-        first="{fuel_l}-{fuel_saved_l}",
+        computation=_c(
+            _hybrid_fuel_cum_l,
+            ("fuel_l", "fuel_saved_l"),
+            "{hybrid_fuel_cum_l@prev}+{fuel_l}-{fuel_saved_l}",
+            first="{fuel_l}-{fuel_saved_l}",
+        ),
         number_format="0.0000",
     ),
 )
@@ -325,33 +447,39 @@ PHASE_COLUMN = Column("phase", "", "", "the cycle phase the interval belongs to"
 BY_NAME = {c.name: c for c in (*COLUMNS, PHASE_COLUMN)}
 NAMES: tuple[str, ...] = tuple(c.name for c in COLUMNS)
 
-MODEL_FORMULAS: dict[str, dict[str, str]] = {
-    "rolling_resistance": {
-        # Eq. (3)
-        "speed_linear": "0.01*(1+{speed_kmh}/160)",
-        # Eq. (4)
-        "static_kinetic": "{vehicle:mu_s}+{vehicle:mu_k}*{speed_kmh}/3.6",
-        "constant": "{vehicle:f_r}",
-        # coast-down f0 + f1 V in place of Eq. (2)-(4), as the equivalent coefficient
-        "road_load": "({vehicle:f0_n}+{vehicle:f1_n_per_kmh}*{speed_kmh})"
-        "/({vehicle:mass_kg}*{const:g_m_s2})",
-    },
-    "aero": {
-        # Eq. (5)
-        "drag": "0.5*{const:air_density_kg_m3}*{vehicle:drag_coefficient}"
-        "*{vehicle:frontal_area_m2}*{speed_m_s}^2",
-        # coast-down f2 V^2 in place of Eq. (5)
-        "road_load": "{vehicle:f2_n_per_kmh2}*{speed_kmh}^2",
-    },
-    "rotating_masses": {
-        # Eq. (8) with Eq. (22)
-        "speed_based": "1/(1.02-5.22/MAX({speed_kmh},{vehicle:reference_speed_kmh}))",
-        # Eq. (7)
-        "gear_ratio": "1.04+0.0025*{vehicle:overall_ratio}^2",
-        "constant": "{vehicle:gamma}",
-    },
-}
-"""Formula of each model-dependent column, by the model the vehicle chose (:func:`model_key`)."""
+
+def computation(name: str, models: Mapping[str, Model]) -> Computation:
+    """How column ``name`` is computed for a vehicle with ``models`` (by aspect).
+
+    A model's computation of the column comes first (a road-load model computes
+    the rolling and aerodynamic terms); otherwise the column's own.
+    """
+    for model in models.values():
+        if name in model.computations:
+            return model.computations[name]
+    column = BY_NAME[name]
+    if column.computation is None:
+        chosen = ", ".join(f"{a} {m.name}" for a, m in models.items())
+        raise KeyError(
+            f"column {name} is computed by a {column.model} model; the vehicle has {chosen}"
+        )
+    return column.computation
+
+
+def _model_formulas() -> dict[str, dict[str, str]]:
+    out: dict[str, dict[str, str]] = {}
+    for column in COLUMNS:
+        if column.model is None:
+            continue
+        for m in MODELS:
+            if column.name in m.computations and m.aspect in (column.model, "road_terms"):
+                out.setdefault(column.model, {})[m.name] = m.computations[column.name].formula
+    return out
+
+
+MODEL_FORMULAS: dict[str, dict[str, str]] = _model_formulas()
+"""Formula of each model-dependent column, by the model the vehicle chose (:func:`model_key`);
+read from :data:`roadload.models.MODELS`."""
 
 
 def model_key(vehicle, aspect: str) -> str:
@@ -361,7 +489,7 @@ def model_key(vehicle, aspect: str) -> str:
     aerodynamic terms, whatever rolling-resistance model it would otherwise have.
     """
     road_load = getattr(vehicle, "road_load", None) is not None
-    if aspect == "aero":
+    if aspect == "road_terms":
         return "road_load" if road_load else "drag"
     if aspect == "rolling_resistance" and road_load:
         return "road_load"

@@ -54,6 +54,23 @@ def rolling_resistance_coefficient_static_kinetic(speed_kmh, mu_s=MU_S_DEFAULT, 
     return mu_s + mu_k * speed_kmh / 3.6
 
 
+def rolling_resistance_coefficient_speed_quadratic(speed_kmh, c0, c1_per_kmh, c2_per_kmh2):
+    """Rolling resistance coefficient f_r [-] quadratic in speed (extends Eq. 3).
+
+    f_r = c0 + c1 * V + c2 * V^2
+
+    Eq. (3) is the case c0 = 0.01, c1 = 0.01/160 per km/h, c2 = 0.
+
+    Parameters
+    ----------
+    speed_kmh : speed V [km/h]
+    c0 : f_r at standstill [-]
+    c1_per_kmh : linear coefficient [1/(km/h)]
+    c2_per_kmh2 : quadratic coefficient [1/(km/h)^2]
+    """
+    return c0 + c1_per_kmh * speed_kmh + c2_per_kmh2 * speed_kmh**2
+
+
 # --------------------------------------------------------------------------
 # Rotating masses, Eq. (7), (8), (22), (23)
 # --------------------------------------------------------------------------
@@ -108,6 +125,30 @@ def rotating_mass_factor_gear_ratio(overall_ratio):
     overall_ratio : product of final-drive and gearbox ratios xi_0 * xi_gb [-]
     """
     return GAMMA_RATIO_BASE + GAMMA_RATIO_COEFF * overall_ratio**2
+
+
+def rotating_mass_factor_inertias(
+    mass_kg, wheels_inertia_kg_m2, engine_inertia_kg_m2, wheel_radius_m, overall_ratio
+):
+    """Rotating-mass factor gamma [-] from moments of inertia (in place of Eq. 7 or 8).
+
+    gamma = 1 + (J_wheels / r_w^2 + J_engine * (xi_0 xi_gb)^2 / r_w^2) / m
+
+    The equivalent mass of the rotating parts, J / r^2 at the wheel, with the
+    engine's inertia seen through the overall ratio, over the vehicle's mass.
+
+    Parameters
+    ----------
+    mass_kg : vehicle mass m [kg]
+    wheels_inertia_kg_m2 : moment of inertia of all wheels together J_wheels [kg m2]
+    engine_inertia_kg_m2 : moment of inertia of the engine J_engine [kg m2]
+    wheel_radius_m : wheel radius r_w [m]
+    overall_ratio : product of final-drive and gearbox ratios xi_0 * xi_gb [-]
+    """
+    r2 = wheel_radius_m**2
+    return (
+        1.0 + (wheels_inertia_kg_m2 / r2 + engine_inertia_kg_m2 * overall_ratio**2 / r2) / mass_kg
+    )
 
 
 def overall_ratio_from_rotating_mass_factor(gamma):
@@ -390,3 +431,64 @@ def difference_pct(reference_value, estimated_value):
     or test), Q_a the estimate; negative when the estimate is higher.
     """
     return (reference_value - estimated_value) / reference_value * 100.0
+
+
+# --------------------------------------------------------------------------
+# The discretisation of a drive cycle into intervals (roadload.method)
+# --------------------------------------------------------------------------
+
+
+def interval_length_s(time_s):
+    """Length dt [s] of the interval that ends at each sample; 0 for the first.
+
+    dt_i = t_i - t_(i-1)
+    """
+    time_s = np.asarray(time_s, dtype=float)
+    dt_s = np.zeros_like(time_s)
+    dt_s[..., 1:] = np.diff(time_s, axis=-1)
+    return dt_s
+
+
+def acceleration_m_s2(speed_m_s, dt_s):
+    """Mean acceleration a [m/s2] over each interval; 0 for the first.
+
+    a_i = (v_i - v_(i-1)) / dt_i
+    """
+    speed_m_s = np.asarray(speed_m_s, dtype=float)
+    accel = np.zeros_like(speed_m_s)
+    accel[..., 1:] = np.diff(speed_m_s, axis=-1) / dt_s[..., 1:]
+    return accel
+
+
+def interval_distance_m(speed_m_s, dt_s):
+    """Distance dd [m] covered over each interval (trapezoid); 0 for the first.
+
+    dd_i = (v_i + v_(i-1)) / 2 * dt_i
+    """
+    speed_m_s = np.asarray(speed_m_s, dtype=float)
+    dist_m = np.zeros_like(speed_m_s)
+    dist_m[..., 1:] = (speed_m_s[..., 1:] + speed_m_s[..., :-1]) / 2.0 * dt_s[..., 1:]
+    return dist_m
+
+
+def distance_km(dist_m):
+    """Distance d [km] from the start of the cycle to the end of each interval."""
+    return np.cumsum(dist_m, axis=-1) / 1000.0
+
+
+def cumulative(per_interval):
+    """Running total of a per-interval quantity along the cycle (same unit)."""
+    return np.cumsum(per_interval, axis=-1)
+
+
+def hybrid_fuel_l(fuel_l, fuel_saved_l):
+    """Fuel [L] the mild hybrid burns: Q - Q_s, Eq. (15) less Eq. (20)."""
+    return fuel_l - fuel_saved_l
+
+
+def rolling_resistance_coefficient_road_load(force_rolling_n, mass_kg, g_m_s2):
+    """Equivalent rolling resistance coefficient f_r [-] of a road-load rolling term.
+
+    f_r = (f0 + f1 V) / (m g), the inverse of Eq. (2) (see :func:`force_road_load_rolling_n`).
+    """
+    return force_rolling_n / (mass_kg * g_m_s2)

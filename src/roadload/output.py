@@ -4,12 +4,9 @@ from __future__ import annotations
 
 import contextlib
 import os
-import re
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
-
-_UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 
 
 def _umask() -> int:
@@ -25,12 +22,6 @@ def chmod_default(path: Path, directory: bool) -> None:
     be shared like any file the user writes.
     """
     os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
-
-
-def safe_name(text: str, default: str = "unnamed") -> str:
-    """A file or folder name from an id: no separators, no leading dot, never '..'."""
-    name = _UNSAFE.sub("_", str(text)).strip("._") or default
-    return name[:120]
 
 
 @contextlib.contextmanager

@@ -13,7 +13,7 @@ from . import __version__
 from .errors import InputFileError, UsageError
 from .exporters.tables import write_tables
 from .inputs import sha256_of
-from .output import safe_name
+from .naming import safe_name
 from .reportdir import ReportFolder, check_target, open_folder
 from .run import ScenarioResult
 from .scenario import Scenario

@@ -22,17 +22,16 @@ from .cycles import canonical_name, parse_number, read_csv_rows
 from .engine import interval_table, sweep_sums
 from .errors import InputFileError, RoadloadError
 from .inputs import quoted
-from .parameters import GAMMA_MODELS, ROLLING_MODELS, constant_parameters, vehicle_parameters
+from .models import get as registered_model
+from .parameters import constant_parameters, vehicle_parameters
 from .problems import StudyFailure
-from .scenario import (
+from .scenario import Scenario
+from .schema import (
+    MODEL_CLASSES,
     CompareStudy,
-    ConstantRolling,
     Constants,
     ModelsStudy,
-    Scenario,
     SolveStudy,
-    SpeedLinearRolling,
-    StaticKineticRolling,
     SweepStudy,
     Vehicle,
     pydantic_problems,
@@ -60,7 +59,7 @@ class StudyResult:
 FIGURES = tuple(f.name for f in SUMMARY_FIELDS)
 MAX_VALUES = 1_000_000
 """Most values a study evaluates (a sweep's range is refused beyond it, likewise here)."""
-RollingModels = SpeedLinearRolling | StaticKineticRolling | ConstantRolling
+_MODEL_KEYS = {cls: key for key, cls in MODEL_CLASSES.items()}
 
 
 class StudyError(RoadloadError):
@@ -326,8 +325,7 @@ def run_sweep(scenario: Scenario, index: int, study: SweepStudy):
 
 def describe_model(model) -> str:
     """A model and its parameters, in words: 'Eq. (4): mu_s = 0.012, mu_k = 8.8e-05'."""
-    names = ROLLING_MODELS if isinstance(model, RollingModels) else GAMMA_MODELS
-    base = names[model.model].split(":")[0]
+    base = registered_model(*_MODEL_KEYS[type(model)]).summary.split(":")[0]
     params = {k: v for k, v in model.model_dump().items() if k != "model"}
     return base + (": " + ", ".join(f"{k} = {v:g}" for k, v in params.items()) if params else "")
 

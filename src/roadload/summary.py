@@ -7,7 +7,7 @@ import pandas as pd
 
 from . import equations as eq
 from .columns import REFERENCE_FIELDS, SUMMARY_FIELDS
-from .scenario import Reference
+from .schema import Reference
 
 SUMMARY_COLUMNS = ("scenario", "vehicle", "cycle", *(f.name for f in SUMMARY_FIELDS))
 PHASE_COLUMNS = (

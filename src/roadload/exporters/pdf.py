@@ -44,7 +44,8 @@ from .. import engine, resources
 from ..columns import BY_NAME as COLUMN_BY_NAME
 from ..columns import REFERENCE_FIELDS, SUMMARY_FIELDS, model_key
 from ..cycles import Cycle, CycleFacts, Phase
-from ..output import atomic_write_bytes, safe_name
+from ..naming import safe_name
+from ..output import atomic_write_bytes
 from ..parameters import (
     BY_NAME as PARAMETER_BY_NAME,
 )
@@ -1076,7 +1077,7 @@ def document(result: ScenarioResult, context: dict) -> tuple[dict, list[FigureRe
     has_refs = "reference_fuel_l_100km" in result.summary.columns
     models = {model_key(v, "rolling_resistance") for v in sc.vehicles}
     models |= {model_key(v, "rotating_masses") for v in sc.vehicles}
-    models |= {model_key(v, "aero") for v in sc.vehicles}
+    models |= {model_key(v, "road_terms") for v in sc.vehicles}
 
     # 4. method: the equation images (drawn with the other figures)
     equations = []

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..output import atomic_write_text, safe_name, staged_file
+from ..naming import safe_name
+from ..output import atomic_write_text, staged_file
 from ..run import ScenarioResult
 from .notes import cycle_record
 

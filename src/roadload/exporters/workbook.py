@@ -63,7 +63,8 @@ from ..columns import (
     model_key,
 )
 from ..errors import ExportError
-from ..output import safe_name, staged_file
+from ..naming import safe_name
+from ..output import staged_file
 from ..parameters import (
     CONSTANT_PARAMETERS,
     GAMMA_MODELS,

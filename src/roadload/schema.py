@@ -1,0 +1,552 @@
+"""The scenario schema: pydantic models of what a scenario file may say.
+
+Types, ranges (:data:`LIMITS`) and unknown keys are checked here; the classes
+of the rolling-resistance and rotating-mass models are built from the model
+registry (:mod:`roadload.models`). Reading a file, ``inherits:`` and loading
+cycles are :mod:`roadload.scenario`'s; :func:`pydantic_problems` turns
+pydantic's errors into (field path, message) pairs for both.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Sequence
+from typing import Annotated, Any, Literal, Union
+
+import numpy as np
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    create_model,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from . import models
+from .cycles import MAX_SAMPLES_CEILING
+from .fuels import BUILTIN_FUELS
+from .limits import Limit
+from .units import KM_PER_MILE, N_PER_LBF
+
+# strict: a YAML `true` or "1200" is not a number here (ints are accepted)
+Positive = Annotated[float, Field(gt=0, strict=True)]
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+"""First characters that make a spreadsheet read a CSV cell as a formula (CSV injection):
+an id, which the CSV tables carry, must not start with one."""
+
+
+def formula_start_problem(text: str) -> str | None:
+    """Why ``text`` cannot be an id (it starts like a spreadsheet formula), or None."""
+    if text.startswith(FORMULA_STARTS):
+        return (
+            f"{text!r} starts with {text[0]!r}, which a spreadsheet opening the CSV tables would "
+            "run as a formula; start the id with a letter or a digit"
+        )
+    return None
+
+
+def _not_formula(text: str) -> str:
+    problem = formula_start_problem(text)
+    if problem:
+        raise PydanticCustomError("formula_start", problem)
+    return text
+
+
+Id = Annotated[str, Field(min_length=1, max_length=80), AfterValidator(_not_formula)]
+
+
+class _Strict(BaseModel):
+    """Refuses unknown keys with a did-you-mean, forbids coercion surprises."""
+
+    # allow_inf_nan: a YAML .inf or .nan is never a valid input of the method
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False, allow_inf_nan=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _unknown_keys(cls, data: Any):
+        if isinstance(data, dict):
+            allowed = [f.alias or name for name, f in cls.model_fields.items()]
+            for key in data:
+                if key not in allowed:
+                    close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
+                    hint = f"did you mean '{close[0]}'? " if close else ""
+                    raise PydanticCustomError(
+                        "unknown_key",
+                        "unknown key {key}: {hint}allowed keys are {allowed}",
+                        {"key": repr(key), "hint": hint, "allowed": ", ".join(allowed)},
+                    )
+        return data
+
+
+# -- the range of every numeric input -----------------------------------------
+
+
+_DIVISOR_EFFICIENCY = Limit(
+    0.01, 1, "-", "a fraction; below 1 % Eq. (15)'s divisor nears 0 (a percentage typed?)"
+)
+
+_MODEL_LIMITS: dict[str, Limit] = {
+    m.field_path(p.name): p.limit
+    for m in (*models.of_aspect("rolling_resistance"), *models.of_aspect("rotating_masses"))
+    for p in m.parameters
+}
+
+LIMITS: dict[str, Limit] = {
+    "mass_kg": Limit(1, 1_000_000, "kg", "a 1 kg model car to a 1000 t train"),
+    "drag_coefficient": Limit(
+        0, 5, "-", "a flat plate is about 2; beyond 5 is a typo", low_inclusive=False
+    ),
+    "frontal_area_m2": Limit(
+        0, 100, "m2", "a large truck is about 10 m2; beyond 100 is a typo", low_inclusive=False
+    ),
+    "engine_efficiency": _DIVISOR_EFFICIENCY,
+    "driveline_efficiency": _DIVISOR_EFFICIENCY,
+    "recovery_efficiency": Limit(
+        0, 1, "-", "a fraction; it only scales the saving of Eq. (20)", low_inclusive=False
+    ),
+    "fuel.density_kg_m3": Limit(
+        10, 2000, "kg/m3", "compressed hydrogen (~40 kg/m3) to beyond any liquid fuel"
+    ),
+    "fuel.gcv_mj_kg": Limit(1, 150, "MJ/kg", "wood (~15) to hydrogen (~142)"),
+    **_MODEL_LIMITS,
+    "road_load.f0_n": Limit(0, 1_000_000, "N", "a car is about 100 N; 1e6 N is f_r 0.1 at 1000 t"),
+    "road_load.f1_n_per_kmh": Limit(
+        -10_000, 10_000, "N/(km/h)", "coast-down fits may give a small negative f1"
+    ),
+    "road_load.f2_n_per_kmh2": Limit(0, 100, "N/(km/h)2", "a car is about 0.03, a truck 0.5"),
+    "road_load.f0_lbf": Limit(0, 200_000, "lbf", "as f0_n (200,000 lbf = 0.89 MN)"),
+    "road_load.f1_lbf_per_mph": Limit(
+        -3_000, 3_000, "lbf/mph", "as f1_n_per_kmh (3000 lbf/mph = 8300 N/(km/h))"
+    ),
+    "road_load.f2_lbf_per_mph2": Limit(
+        0, 50, "lbf/mph2", "as f2_n_per_kmh2 (50 lbf/mph2 = 86 N/(km/h)2)"
+    ),
+    "constants.g_m_s2": Limit(
+        0.1, 100, "m/s2", "small moons (0.1) to beyond Jupiter (24.8); Earth is 9.81"
+    ),
+    "constants.air_density_kg_m3": Limit(
+        0.01, 10, "kg/m3", "Mars (0.02) to a dense gas; Earth at sea level is 1.225"
+    ),
+    "references.fuel_l_100km": Limit(
+        0.01, 1000, "L/100 km", "Eq. (18) divides by it; 1000 L/100 km is a heavy truck x 20"
+    ),
+    "references.hybrid_fuel_l_100km": Limit(
+        0.01, 1000, "L/100 km", "Eq. (18) divides by it; 1000 L/100 km is a heavy truck x 20"
+    ),
+    "compare.wheel_radius_m": Limit(
+        0.05, 5, "m", "Eq. (21) divides by it; a mining truck's wheel is about 2 m"
+    ),
+}
+"""Every numeric input's range, by field path (a vehicle's fields without the
+``vehicles[i].`` prefix). The schema's types below are built from this table;
+the workbook's data validation and the documentation read it too."""
+
+
+def field_limits() -> dict[str, tuple[float, float, str]]:
+    """``{field path: (low, high, unit)}`` of every bounded numeric input.
+
+    Whether a bound is itself allowed, and the reason for it, are in :data:`LIMITS`.
+    """
+    return {path: (lim.low, lim.high, lim.unit) for path, lim in LIMITS.items()}
+
+
+def _bounded(path: str) -> Any:
+    return Annotated[float, LIMITS[path].field()]
+
+
+# -- rolling resistance -----------------------------------------------------
+
+
+def _model_class(model: models.Model) -> type[BaseModel]:
+    """The pydantic class of one registered model: ``model:`` and its parameters."""
+    tag = Literal[model.name]  # type: ignore[valid-type]
+    fields: dict[str, Any] = {"model": (tag, model.name) if model.default else (tag, ...)}
+    for p in model.parameters:
+        bounded = Annotated[float, LIMITS[model.field_path(p.name)].field()]
+        fields[p.name] = (bounded, ... if p.default is None else p.default)
+    name = "".join(w.capitalize() for w in model.name.split("_")) + "".join(
+        w.capitalize() for w in model.aspect.split("_")
+    )
+    cls = create_model(name, __base__=_Strict, __module__=__name__, **fields)
+    cls.__doc__ = model.summary
+    return cls
+
+
+MODEL_CLASSES: dict[tuple[str, str], type[BaseModel]] = {
+    m.key: _model_class(m)
+    for m in models.MODELS
+    if m.aspect in ("rolling_resistance", "rotating_masses")
+}
+"""The schema class of each model a vehicle chooses by ``model:``, by (aspect, name)."""
+
+
+def model_union(aspect: str) -> Any:
+    """The discriminated union of an aspect's models (what a vehicle's key accepts)."""
+    members = tuple(MODEL_CLASSES[m.key] for m in models.of_aspect(aspect))
+    return Annotated[Union[members], Field(discriminator="model")]  # noqa: UP007
+
+
+def default_of(aspect: str) -> BaseModel:
+    """The model a vehicle gets when it leaves ``aspect`` out."""
+    return MODEL_CLASSES[models.default_model(aspect).key]()
+
+
+RollingResistance = model_union("rolling_resistance")
+RotatingMasses = model_union("rotating_masses")
+
+# -- fuel, constants, vehicles ---------------------------------------------
+
+
+class FuelSpec(_Strict):
+    name: str = "custom"
+    density_kg_m3: _bounded("fuel.density_kg_m3")
+    gcv_mj_kg: _bounded("fuel.gcv_mj_kg")
+    source: str = "given in the scenario"
+
+
+class Constants(_Strict):
+    g_m_s2: _bounded("constants.g_m_s2") = 9.81
+    air_density_kg_m3: _bounded("constants.air_density_kg_m3") = 1.225
+
+
+class RoadLoad(_Strict):
+    """Coast-down road-load coefficients: F = f0 + f1 V + f2 V^2 (replaces Eq. 2-5).
+
+    SI (N, N/(km/h), N/(km/h)^2) or the US target coefficients (lbf, lbf/mph,
+    lbf/mph^2), converted to SI on reading.
+    """
+
+    f0_n: _bounded("road_load.f0_n") | None = None
+    f1_n_per_kmh: _bounded("road_load.f1_n_per_kmh") | None = None
+    f2_n_per_kmh2: _bounded("road_load.f2_n_per_kmh2") | None = None
+    f0_lbf: _bounded("road_load.f0_lbf") | None = None
+    f1_lbf_per_mph: _bounded("road_load.f1_lbf_per_mph") | None = None
+    f2_lbf_per_mph2: _bounded("road_load.f2_lbf_per_mph2") | None = None
+
+    @model_validator(mode="after")
+    def _one_complete_set(self):
+        si = [self.f0_n, self.f1_n_per_kmh, self.f2_n_per_kmh2]
+        us = [self.f0_lbf, self.f1_lbf_per_mph, self.f2_lbf_per_mph2]
+        if any(x is not None for x in si) and any(x is not None for x in us):
+            raise ValueError(
+                "give the SI coefficients (f0_n, f1_n_per_kmh, f2_n_per_kmh2) or "
+                "the US ones (f0_lbf, f1_lbf_per_mph, f2_lbf_per_mph2), not both"
+            )
+        if any(x is not None for x in us):
+            if any(x is None for x in us):
+                raise ValueError("needs all of f0_lbf, f1_lbf_per_mph, f2_lbf_per_mph2")
+            n, mi = N_PER_LBF, KM_PER_MILE
+            object.__setattr__(self, "f0_n", self.f0_lbf * n)
+            object.__setattr__(self, "f1_n_per_kmh", self.f1_lbf_per_mph * n / mi)
+            object.__setattr__(self, "f2_n_per_kmh2", self.f2_lbf_per_mph2 * n / mi**2)
+        elif any(x is None for x in si):
+            raise ValueError(
+                "needs all of f0_n, f1_n_per_kmh, f2_n_per_kmh2 "
+                "(or f0_lbf, f1_lbf_per_mph, f2_lbf_per_mph2)"
+            )
+        return self
+
+
+ROAD_LOAD_REPLACES = ("drag_coefficient", "frontal_area_m2", "rolling_resistance")
+"""Fields a road-load description replaces (giving both is an error)."""
+
+
+class Vehicle(_Strict):
+    id: Id
+    name: str = ""
+    mass_kg: _bounded("mass_kg")
+    drag_coefficient: _bounded("drag_coefficient") | None = None
+    frontal_area_m2: _bounded("frontal_area_m2") | None = None
+    road_load: RoadLoad | None = None
+    rolling_resistance: RollingResistance = default_of("rolling_resistance")
+    rotating_masses: RotatingMasses = default_of("rotating_masses")
+    engine_efficiency: _bounded("engine_efficiency")
+    driveline_efficiency: _bounded("driveline_efficiency")
+    recovery_efficiency: _bounded("recovery_efficiency")
+    fuel: FuelSpec
+
+    @field_validator("fuel", mode="before")
+    @classmethod
+    def _builtin_fuel(cls, value):
+        if isinstance(value, str):
+            fuel = BUILTIN_FUELS.get(value) or {k.lower(): f for k, f in BUILTIN_FUELS.items()}.get(
+                value.lower()
+            )
+            if fuel is None:
+                raise PydanticCustomError(
+                    "unknown_fuel",
+                    "unknown fuel {value}; built-in fuels are {known}, or give a mapping "
+                    "with density_kg_m3 and gcv_mj_kg",
+                    {"value": repr(value), "known": ", ".join(BUILTIN_FUELS)},
+                )
+            return FuelSpec(
+                name=fuel.name,
+                density_kg_m3=fuel.density_kg_m3,
+                gcv_mj_kg=fuel.gcv_mj_kg,
+                source=fuel.source,
+            )
+        return value
+
+    @model_validator(mode="after")
+    def _default_name(self):
+        if not self.name:
+            object.__setattr__(self, "name", self.id)
+        if self.road_load is not None:
+            clash = [f for f in ROAD_LOAD_REPLACES if f in self.model_fields_set]
+            if clash:
+                raise ValueError(
+                    "road_load replaces "
+                    + ", ".join(ROAD_LOAD_REPLACES)
+                    + "; this vehicle also gives "
+                    + ", ".join(clash)
+                )
+        else:
+            missing = [
+                f for f in ("drag_coefficient", "frontal_area_m2") if getattr(self, f) is None
+            ]
+            if missing:
+                raise ValueError("needs " + " and ".join(missing) + " (or road_load coefficients)")
+        return self
+
+
+Number = Annotated[float, Field(strict=True)]
+
+
+class PhaseSpec(_Strict):
+    name: Id
+    start_s: Number
+    end_s: Number
+
+
+class CycleSpec(_Strict):
+    """A cycle given as a mapping: a file, inline breakpoints, or a built-in name."""
+
+    name: Id | None = None
+    file: str | None = None
+    sheet: str | None = None
+    breakpoints: bool | list[tuple[float, float]] = False
+    speed_unit: Literal["kmh", "m_s", "mph"] = "kmh"
+    step_s: Positive = 1.0
+    phases: list[PhaseSpec] = []
+    title: str = ""
+    ignore_columns: list[Annotated[str, Field(min_length=1)]] = []
+    """Columns of the file left out on purpose (any other unknown column is refused)."""
+    max_samples: Annotated[int, Field(ge=2, le=MAX_SAMPLES_CEILING, strict=True)] | None = None
+    """Most samples of this cycle; None: :data:`roadload.cycles.DEFAULT_MAX_SAMPLES`."""
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        inline = isinstance(self.breakpoints, list)
+        if inline and self.file:
+            raise ValueError("give either 'file' or a list of 'breakpoints', not both")
+        if not inline and not self.file:
+            raise ValueError("needs 'file' (a CSV or .xlsx path) or 'breakpoints' [[t_s, v], ...]")
+        if inline and not self.name:
+            raise ValueError("a cycle given by inline breakpoints needs a 'name'")
+        if self.ignore_columns and not self.file:
+            raise ValueError("'ignore_columns' applies to a cycle file only")
+        if len(set(self.ignore_columns)) != len(self.ignore_columns):
+            raise ValueError("'ignore_columns' names a column twice")
+        if self.sheet and not str(self.file or "").lower().endswith(".xlsx"):
+            raise ValueError("'sheet' applies to an .xlsx file only")
+        if "speed_unit" in self.model_fields_set and not inline:
+            raise ValueError(
+                "'speed_unit' applies to inline breakpoints only; a file names its unit in "
+                "its speed column (speed_kmh, speed_m_s or speed_mph)"
+            )
+        if "step_s" in self.model_fields_set and self.breakpoints is False:
+            raise ValueError("'step_s' applies to breakpoints only (a trace keeps its own times)")
+        return self
+
+
+class Reference(_Strict):
+    vehicle: Id
+    cycle: Id
+    fuel_l_100km: _bounded("references.fuel_l_100km") | None = None
+    hybrid_fuel_l_100km: _bounded("references.hybrid_fuel_l_100km") | None = None
+    source: str = ""
+
+    @model_validator(mode="after")
+    def _some_value(self):
+        if self.fuel_l_100km is None and self.hybrid_fuel_l_100km is None:
+            raise ValueError("give fuel_l_100km, hybrid_fuel_l_100km or both")
+        return self
+
+
+# -- studies (validated one by one: a bad study does not stop the scenario) ---
+
+
+class RangeSpec(_Strict):
+    """Values from ``from`` to ``to`` (inclusive when a step lands on it) by ``step``."""
+
+    from_: Annotated[float, Field(alias="from", strict=True)]
+    to: Annotated[float, Field(strict=True)]
+    step: Positive
+
+    @model_validator(mode="after")
+    def _not_empty(self):
+        if self.to < self.from_:
+            raise ValueError(f"empty range: 'to' ({self.to:g}) is below 'from' ({self.from_:g})")
+        if (self.to - self.from_) / self.step > 1_000_000:
+            raise ValueError("more than 1,000,000 values; use a larger step")
+        return self
+
+    def values(self) -> list[float]:
+        n = int(np.floor((self.to - self.from_) / self.step + 1e-9))
+        return [self.from_ + k * self.step for k in range(n + 1)]
+
+
+class _Study(_Strict):
+    id: Id
+    title: str = ""
+
+
+class SweepStudy(_Study):
+    """Vary one numeric field of the vehicles over values; one row per value and cycle."""
+
+    kind: Literal["sweep"]
+    field: str
+    values: Annotated[list[Annotated[float, Field(strict=True)]], Field(min_length=1)] | RangeSpec
+    vehicles: Annotated[list[Id], Field(min_length=1)] | None = None
+    cycles: Annotated[list[str], Field(min_length=1)] | None = None
+
+    def value_list(self) -> list[float]:
+        return self.values.values() if isinstance(self.values, RangeSpec) else list(self.values)
+
+
+class ModelsStudy(_Study):
+    """The same vehicles under each rolling-resistance and each rotating-mass model."""
+
+    kind: Literal["models"]
+    vehicles: Annotated[list[Id], Field(min_length=1)] | None = None
+    cycles: Annotated[list[str], Field(min_length=1)] | None = None
+    rolling_resistance: Annotated[list[RollingResistance], Field(min_length=1)] = [
+        MODEL_CLASSES[("rolling_resistance", "speed_linear")](),
+        MODEL_CLASSES[("rolling_resistance", "static_kinetic")](model="static_kinetic"),
+    ]
+    rotating_masses: Annotated[list[RotatingMasses], Field(min_length=1)] | None = None
+    """None: each vehicle's own model."""
+
+
+class TargetFigure(_Strict):
+    vehicle: Id
+    figure: str = "fuel_l_100km"
+
+
+class SolveStudy(_Study):
+    """The value of one field at which a summary figure equals a target (Section 6)."""
+
+    kind: Literal["solve"]
+    vehicle: Id
+    field: str
+    cycle: str
+    figure: str = "hybrid_fuel_l_100km"
+    target: Annotated[float, Field(strict=True)] | TargetFigure
+    bounds: tuple[Number, Number]
+    step: Positive | None = None
+    """Step of the sweep written beside the solution; default: 12 steps over the bounds."""
+    published_value: Annotated[float, Field(strict=True)] | None = None
+    published_source: str = ""
+
+    @model_validator(mode="after")
+    def _bounds(self):
+        if not self.bounds[1] > self.bounds[0]:
+            raise ValueError(f"bounds must be [low, high] with low < high, got {list(self.bounds)}")
+        return self
+
+
+class CompareStudy(_Study):
+    """Compare the engine's signals with a reference time series (Figures 10, 15-18)."""
+
+    kind: Literal["compare"]
+    vehicle: Id
+    cycle: str
+    file: str
+    wheel_radius_m: _bounded("compare.wheel_radius_m") | None = None
+    """r_r of Eq. (21), needed when the file gives transmission_torque_nm."""
+    smoothing_samples: Annotated[int, Field(ge=1, strict=True)] | None = None
+    source: str = ""
+
+
+Study = Annotated[SweepStudy | ModelsStudy | SolveStudy | CompareStudy, Field(discriminator="kind")]
+STUDY_KINDS = ("sweep", "models", "solve", "compare")
+
+
+class ScenarioFile(_Strict):
+    """The scenario file as written (vehicles already resolved for ``inherits``)."""
+
+    scenario: Id
+    title: str = ""
+    description: str = ""
+    cycles: Annotated[list[str | CycleSpec], Field(min_length=1)]
+    constants: Constants = Constants()
+    vehicles: Annotated[list[Vehicle], Field(min_length=1)]
+    references: list[Reference] = []
+    studies: list[Any] = []
+    """Validated one by one (see :func:`parse_scenario`)."""
+
+
+def loc(parts: Sequence) -> str:
+    """A field path as messages print it: ``vehicles[0].rolling_resistance.mu_s``."""
+    out = ""
+    for p in parts:
+        if isinstance(p, int):
+            out += f"[{p}]"
+        else:
+            out += ("." if out else "") + str(p)
+    return out
+
+
+_UNION_TAGS = {
+    aspect: {m.name for m in models.of_aspect(aspect)}
+    for aspect in ("rolling_resistance", "rotating_masses")
+}
+
+
+def pydantic_problems(err: ValidationError) -> list[tuple[str | None, str]]:
+    problems = []
+    errors = err.errors()
+    # A list item may be a string or a mapping (cycles): when it is a mapping, the
+    # "not a string" alternative is noise next to the mapping's own problems.
+    errors = [
+        e
+        for e in errors
+        if not (
+            e["type"] in ("string_type", "list_type", "float_type") and isinstance(e["input"], dict)
+        )
+    ] or errors
+    for e in errors:
+        path = list(e["loc"])
+        clean = []
+        for k, part in enumerate(path):
+            prev = path[k - 1] if k else None
+            if isinstance(prev, str) and part in _UNION_TAGS.get(prev, ()):
+                continue  # pydantic puts the union member's tag in the path
+            if isinstance(part, str) and (
+                part in ("str", "float", "int", "CycleSpec", "RangeSpec", "TargetFigure")
+                or "[" in part
+            ):
+                continue  # the member of a union pydantic tried
+            clean.append(part)
+        msg = e["msg"]
+        if e["type"] == "unknown_key":
+            clean.append(e["ctx"]["key"].strip("'\""))
+            msg = msg.replace(f"unknown key {e['ctx']['key']}: ", "unknown key: ")
+        elif e["type"] == "union_tag_invalid":
+            msg = f"unknown model {e['input'].get('model')!r}; allowed: {e['ctx']['expected_tags']}"
+        elif e["type"] == "union_tag_not_found":
+            tags = sorted(_UNION_TAGS.get(str(clean[-1]), []))
+            msg = f"needs a 'model' key, one of {', '.join(tags)}"
+        elif e["type"] not in ("unknown_fuel", "missing", "value_error", "formula_start"):
+            msg = f"{msg[0].lower()}{msg[1:]} (got {e['input']!r})"
+        elif e["type"] == "value_error":
+            msg = msg.removeprefix("Value error, ")
+        elif e["type"] == "missing":
+            msg = "required field is missing"
+        problems.append((loc(clean) or None, msg))
+    # a union over str/CycleSpec reports each alternative: keep one per place
+    return list(dict.fromkeys(problems))
