@@ -9,6 +9,8 @@ import pytest
 import roadload
 from conftest import scenario_yaml
 from roadload import cycles as cyc
+from roadload.cycles import files as cycle_files
+from roadload.cycles import tables as cycle_tables
 from roadload.engine import interval_table
 from roadload.errors import CycleError, ScenarioError
 
@@ -330,7 +332,7 @@ def test_a_macro_workbook_named_in_a_scenario_is_refused_by_the_reader(write):
 
 def test_a_workbook_part_that_unpacks_too_large_is_refused(tmp_path, monkeypatch):
     path = workbook(tmp_path / "w.xlsx")
-    monkeypatch.setattr(cyc, "MAX_XLSX_PART_BYTES", 100)
+    monkeypatch.setattr(cycle_tables, "MAX_XLSX_PART_BYTES", 100)
     assert error_of(path).startswith(f"{path}: the workbook part '")
     assert "bytes, more than the 100 allowed for a part other than a sheet" in error_of(path)
 
@@ -413,7 +415,7 @@ def test_a_workbook_is_read_only_up_to_the_sample_limit(tmp_path):
 
 def test_a_file_larger_than_its_limit_is_refused_before_reading(write, monkeypatch):
     # at max_samples 2 a .csv may have 200 bytes (without the 1 MB floor)
-    monkeypatch.setattr(cyc, "MIN_FILE_LIMIT_BYTES", 0)
+    monkeypatch.setattr(cycle_files, "MIN_FILE_LIMIT_BYTES", 0)
     path = write("c.csv", "time_s,speed_kmh\n0,0\n" + "#" * 300)
     assert error_of(path, max_samples=2) == (
         f"{path}: the file has 321 bytes, more than the 200 a .csv cycle of at most 2 samples "
@@ -544,7 +546,7 @@ def outcome(path, **kw):
 def test_the_fast_csv_reader_reads_what_the_cell_by_cell_reader_reads(write, monkeypatch, text):
     path = write("c.csv", text)
     fast = outcome(path, max_samples=20)
-    monkeypatch.setattr(cyc, "FAST_CSV", False)
+    monkeypatch.setattr(cycle_tables, "FAST_CSV", False)
     assert fast == outcome(path, max_samples=20)
 
 
@@ -552,7 +554,7 @@ def test_a_plain_csv_takes_the_fast_path(write, monkeypatch):
     def slow(*args, **kw):
         raise AssertionError("read cell by cell")
 
-    monkeypatch.setattr(cyc, "_parse_rows", slow)
+    monkeypatch.setattr(cycle_tables, "_parse_rows", slow)
     path = write("c.csv", "time_s,speed_kmh,grade\n0,0,0\n1,3.6,0.01\n")
     assert cyc.read_cycle_file(path).speed_kmh.tolist() == [0, 3.6]
 

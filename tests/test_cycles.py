@@ -7,6 +7,7 @@ import openpyxl
 import pytest
 
 from roadload import cycles as cyc
+from roadload.cycles import files as cycle_files
 from roadload.errors import CycleError
 
 # Published figures (../shared/reference/cycles/SOURCES.md and the regulations
@@ -216,8 +217,10 @@ def test_a_cycle_file_is_read_once_while_it_is_unchanged(tmp_path, monkeypatch):
     path = tmp_path / "route.csv"
     path.write_text("time_s,speed_kmh\n0,0\n10,36\n20,0\n")
     reads = []
-    real = cyc._read_cycle_file
-    monkeypatch.setattr(cyc, "_read_cycle_file", lambda *a, **k: reads.append(1) or real(*a, **k))
+    real = cycle_files._read_cycle_file
+    monkeypatch.setattr(
+        cycle_files, "_read_cycle_file", lambda *a, **k: reads.append(1) or real(*a, **k)
+    )
     first = cyc.read_cycle_file(path)
     assert cyc.read_cycle_file(path) is first  # immutable, so shared
     assert len(reads) == 1
