@@ -14,6 +14,7 @@ import os
 import stat
 from collections import OrderedDict
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -130,13 +131,29 @@ CACHE_FILE_BYTES = 64 * 2**20
 _CACHE: OrderedDict[tuple, Cycle] = OrderedDict()
 
 
-def _cache_key(path: Path, args: tuple, meta: dict) -> tuple | None:
+@dataclass(frozen=True)
+class _Request:
+    """The arguments of :func:`read_cycle_file` but ``meta``: what the reader and the cache take."""
+
+    path: Path
+    name: str | None
+    phases: tuple[Phase, ...]
+    sheet: str | None
+    breakpoints: bool
+    step_s: float
+    ignore_columns: tuple[str, ...]
+    max_samples: int
+    show_content: bool
+
+
+def _cache_key(request: _Request, meta: dict) -> tuple | None:
     """What a cycle read from a file depends on: the arguments and the file's content.
 
     The content is identified by a BLAKE2 digest (a fraction of parsing's cost), so
     a file edited between two scenarios of a batch is read again however quickly it
     was edited. None: not cacheable (not a regular file, or unhashable arguments).
     """
+    path = request.path
     try:
         st = os.stat(path)
         if not stat.S_ISREG(st.st_mode) or st.st_size > CACHE_FILE_BYTES:
@@ -145,7 +162,7 @@ def _cache_key(path: Path, args: tuple, meta: dict) -> tuple | None:
         with open(path, "rb") as fh:
             for chunk in iter(lambda: fh.read(1 << 20), b""):
                 digest.update(chunk)
-        key = (str(path), st.st_size, digest.hexdigest(), args, tuple(sorted(meta.items())))
+        key = (str(path), st.st_size, digest.hexdigest(), request, tuple(sorted(meta.items())))
         hash(key)
     except (OSError, TypeError):
         return None
@@ -169,41 +186,6 @@ def read_cycle_file(
     show_content: bool = True,
     **meta,
 ) -> Cycle:
-    """Read a user cycle from a CSV file or an .xlsx sheet (see :func:`_read_cycle_file`).
-
-    A file read before with the same arguments, and unchanged since, is not read
-    again: the :class:`Cycle` is immutable, so scenarios may share it. Errors are
-    never cached.
-    """
-    args = (name, tuple(phases), sheet, breakpoints, step_s, tuple(ignore_columns))
-    args += (max_samples, show_content)
-    key = _cache_key(Path(path), args, meta)
-    if key is not None and key in _CACHE:
-        _CACHE.move_to_end(key)
-        return _CACHE[key]
-    cycle = _read_cycle_file(
-        path, name, phases, sheet, breakpoints, step_s, ignore_columns, max_samples,
-        show_content, **meta,
-    )  # fmt: skip
-    if key is not None and cycle.samples <= CACHE_SAMPLES:
-        _CACHE[key] = cycle
-        while sum(c.samples for c in _CACHE.values()) > CACHE_SAMPLES:
-            _CACHE.popitem(last=False)
-    return cycle
-
-
-def _read_cycle_file(
-    path: str | Path,
-    name: str | None = None,
-    phases: Sequence[Phase] = (),
-    sheet: str | None = None,
-    breakpoints: bool = False,
-    step_s: float = 1.0,
-    ignore_columns: Sequence[str] = (),
-    max_samples: int = DEFAULT_MAX_SAMPLES,
-    show_content: bool = True,
-    **meta,
-) -> Cycle:
     """Read a user cycle from a CSV file or an .xlsx sheet.
 
     The header names ``time_s``, one speed column with its unit
@@ -216,8 +198,36 @@ def _read_cycle_file(
     resampling) are read, and the file may be at most :func:`max_file_bytes`.
     With ``show_content=False`` (a file outside the scenario's folder) no
     error quotes the file's text.
+
+    A file read before with the same arguments, and unchanged since, is not read
+    again: the :class:`Cycle` is immutable, so scenarios may share it. Errors are
+    never cached.
     """
-    path = Path(path)
+    request = _Request(
+        path=Path(path),
+        name=name,
+        phases=tuple(phases),
+        sheet=sheet,
+        breakpoints=breakpoints,
+        step_s=step_s,
+        ignore_columns=tuple(ignore_columns),
+        max_samples=max_samples,
+        show_content=show_content,
+    )
+    key = _cache_key(request, meta)
+    if key is not None and key in _CACHE:
+        _CACHE.move_to_end(key)
+        return _CACHE[key]
+    cycle = _read_cycle_file(request, **meta)
+    if key is not None and cycle.samples <= CACHE_SAMPLES:
+        _CACHE[key] = cycle
+        while sum(c.samples for c in _CACHE.values()) > CACHE_SAMPLES:
+            _CACHE.popitem(last=False)
+    return cycle
+
+
+def _check_file(path: Path, max_samples: int) -> Path:
+    """The file to read, once its type, ``max_samples`` and its size are found right."""
     suffix = path.suffix.lower()
     if suffix in (".xlsm", ".xltm"):
         raise CycleError(
@@ -242,7 +252,16 @@ def _read_cycle_file(
             f"the file has {size:,} bytes, more than the {limit:,} a {suffix} cycle of at most "
             f"{max_samples:,} samples may have; a scenario may raise the limit with max_samples:",
         )
-    table = read_table(path, opened, sheet, ignore_columns, max_samples, show_content)
+    return opened
+
+
+def _read_cycle_file(request: _Request, **meta) -> Cycle:
+    """The cycle of ``request``'s file, read as :func:`read_cycle_file` says (not cached)."""
+    path, max_samples = request.path, request.max_samples
+    opened = _check_file(path, max_samples)
+    table = read_table(
+        path, opened, request.sheet, request.ignore_columns, max_samples, request.show_content
+    )
     cols, data, rownums = table.columns, table.data, table.rownums
     if rownums.size < 2:
         raise CycleError(path, None, f"a cycle needs at least 2 rows of data, found {rownums.size}")
@@ -259,18 +278,18 @@ def _read_cycle_file(
     meta.setdefault("speed_unit", unit)
     meta.setdefault("input_files", (path,))
     meta.setdefault("grade_column", cols.grade)
-    name = name or path.stem
-    if breakpoints:
+    name = request.name or path.stem
+    if request.breakpoints:
         if grade is not None and np.any(grade != 0):
             raise CycleError(path, None, "a breakpoint cycle cannot carry a grade column")
         return cycle_from_breakpoints(
             name,
             time_s,
             speed_kmh,
-            step_s=step_s,
-            phases=phases,
+            step_s=request.step_s,
+            phases=request.phases,
             path=path,
             max_samples=max_samples,
             **meta,
         )
-    return make_cycle(name, time_s, speed_kmh, grade, phases=phases, path=path, **meta)
+    return make_cycle(name, time_s, speed_kmh, grade, phases=request.phases, path=path, **meta)

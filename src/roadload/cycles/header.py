@@ -13,6 +13,7 @@ import difflib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NoReturn
 
 from ..errors import CycleError
 from ..inputs import excerpt, quoted
@@ -71,13 +72,35 @@ def header_columns(
 ) -> HeaderColumns:
     """Check a header: every column used, listed in ``ignore``, or refused."""
     names = ["" if h is None else str(h) for h in header]
+    _check_names(names, path, ignore, show)
+    used: dict[str, int] = {}
+    unnamed = []
+    for j, n in enumerate(names):
+        if n in ignore:
+            continue
+        if not n.strip():
+            unnamed.append(j)  # refused below if a row holds a value in it
+            continue
+        if n not in KNOWN_COLUMNS:
+            _refuse_unknown(n, j, path, show)
+        used[n] = j
+    speed, grade = _speed_and_grade(used, path)
+    order = [TIME_COLUMN, speed] + ([grade] if grade else [])
+    return HeaderColumns(
+        index={n: used[n] for n in order},
+        speed=speed,
+        grade=grade,
+        unnamed=tuple(unnamed),
+        width=len(names),
+    )
 
-    def name(n: str) -> str:
-        return quoted(n) if show else "(its name is " + OUTSIDE + ")"
 
+def _check_names(names: list[str], path: Path, ignore: Sequence[str], show: bool) -> None:
+    """No column named twice, and every column of ``ignore`` in the header."""
     twice = sorted({n for n in names if n and names.count(n) > 1})
     if twice:
-        raise CycleError(path, "row 1", f"column {name(twice[0])} appears more than once")
+        shown = quoted(twice[0]) if show else "(its name is " + OUTSIDE + ")"
+        raise CycleError(path, "row 1", f"column {shown} appears more than once")
     missing = [c for c in ignore if c not in names]
     if missing:
         if show:
@@ -89,46 +112,43 @@ def header_columns(
         raise CycleError(
             path, "ignore_columns", f"the file has no column {missing[0]!r}; it has {has}"
         )
-    used: dict[str, int] = {}
-    unnamed = []
-    for j, n in enumerate(names):
-        if n in ignore:
-            continue
-        if not n.strip():
-            unnamed.append(j)  # refused below if a row holds a value in it
-            continue
-        if n in KNOWN_COLUMNS:
-            used[n] = j
-            continue
-        where = "row 1"
-        folded = n.strip().casefold().replace(" ", "_")
-        if show and folded in KNOWN_COLUMNS:
-            raise CycleError(
-                path,
-                where,
-                f"column {quoted(n)}: did you mean '{folded}'? headers are matched exactly "
-                "(case and spaces count)",
-            )
-        if show and n.startswith("speed"):
-            raise CycleError(
-                path,
-                where,
-                f"unknown speed unit in column {quoted(n)}; the speed column must be one of "
-                + ", ".join(SPEED_COLUMNS),
-            )
-        if show:
-            close = [_COLUMN_HINTS[folded]] if folded in _COLUMN_HINTS else []
-            close = close or difflib.get_close_matches(folded, KNOWN_COLUMNS, n=1, cutoff=0.6)
-            hint = f"did you mean '{close[0]}'? " if close else ""
-            what = f"unknown column {quoted(n)}: {hint}"
-        else:
-            what = f"column {j + 1} is not a known column (its name is {OUTSIDE}); "
+
+
+def _refuse_unknown(n: str, j: int, path: Path, show: bool) -> NoReturn:
+    """Refuse the unknown column ``n`` (index ``j``), with a did-you-mean if ``show``."""
+    where = "row 1"
+    folded = n.strip().casefold().replace(" ", "_")
+    if show and folded in KNOWN_COLUMNS:
         raise CycleError(
             path,
             where,
-            what + "known columns are " + ", ".join(KNOWN_COLUMNS) + "; a column you mean to "
-            "leave out goes in the cycle's ignore_columns",
+            f"column {quoted(n)}: did you mean '{folded}'? headers are matched exactly "
+            "(case and spaces count)",
         )
+    if show and n.startswith("speed"):
+        raise CycleError(
+            path,
+            where,
+            f"unknown speed unit in column {quoted(n)}; the speed column must be one of "
+            + ", ".join(SPEED_COLUMNS),
+        )
+    if show:
+        close = [_COLUMN_HINTS[folded]] if folded in _COLUMN_HINTS else []
+        close = close or difflib.get_close_matches(folded, KNOWN_COLUMNS, n=1, cutoff=0.6)
+        hint = f"did you mean '{close[0]}'? " if close else ""
+        what = f"unknown column {quoted(n)}: {hint}"
+    else:
+        what = f"column {j + 1} is not a known column (its name is {OUTSIDE}); "
+    raise CycleError(
+        path,
+        where,
+        what + "known columns are " + ", ".join(KNOWN_COLUMNS) + "; a column you mean to "
+        "leave out goes in the cycle's ignore_columns",
+    )
+
+
+def _speed_and_grade(used: dict[str, int], path: Path) -> tuple[str, str | None]:
+    """The speed column and the grade source (or None) of the used columns; time is needed."""
     if TIME_COLUMN not in used:
         has = ", ".join(used) or "none of the known columns"
         raise CycleError(path, "row 1", f"no '{TIME_COLUMN}' column in the header (it has {has})")
@@ -148,11 +168,4 @@ def header_columns(
             f"give the grade once: 'grade' (fraction), 'grade_pct' or '{ELEVATION_COLUMN}', "
             f"not {' and '.join(grades)}",
         )
-    order = [TIME_COLUMN, speeds[0], *grades]
-    return HeaderColumns(
-        index={n: used[n] for n in order},
-        speed=speeds[0],
-        grade=grades[0] if grades else None,
-        unnamed=tuple(unnamed),
-        width=len(names),
-    )
+    return speeds[0], grades[0] if grades else None
