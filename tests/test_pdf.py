@@ -27,7 +27,7 @@ from _problem_scenario import ONLY_FAILING, STALE, problem_result
 from conftest import scenario_yaml
 from roadload.exporters import pdf as pdf_exporter
 from roadload.report import report_context, write_report
-from roadload.run import StudyResult
+from roadload.study_results import OtherResult, StudyResult
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "scenarios" / "paper_table1.yaml"
@@ -130,7 +130,7 @@ def _odd_study() -> StudyResult:
             "hybrid_fuel_l_100km": 3.5 + masses / 1000,
         }
     )
-    return StudyResult("odd", "future", "Odd study", table, {"note": "made up"})
+    return OtherResult("odd", "future", "Odd study", table, details={"note": "made up"})
 
 
 @pytest.fixture(scope="module")
@@ -350,7 +350,7 @@ def test_studies_are_shown_with_tables_figures_and_the_solution(synthetic):
         "Mass sweep study: consumption, conventional and mild hybrid, against vehicle mass" in text
     )
     assert "Mass sweep study: figures at each value of vehicle mass" in text
-    solution = studies["max-mass"].data["solution"]
+    solution = studies["max-mass"].solution
     assert f"Solution {solution:.1f} kg" in text
     assert f"solution mass_kg = {solution:.1f} kg" in text
     assert "Published value 1650 kg (a made-up figure)" in text

@@ -16,6 +16,7 @@ from roadload.cycles import load_builtin
 from roadload.engine import interval_table
 from roadload.errors import InputFileError
 from roadload.studies import read_reference_series, with_field
+from roadload.study_results import SkippedVehicle
 from roadload.summary import totals
 
 
@@ -99,21 +100,21 @@ def test_paper_mass_study_solution():
     """
     result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "paper_mass_study.yaml"))
     assert result.errors == []
-    data = study(result, "hybrid-mass").data
-    assert data["solution"] == pytest.approx(1578.63, abs=0.01)
-    assert data["published_value"] == 1650
-    assert data["difference"] == pytest.approx(1578.63 - 1650, abs=0.01)
+    data = study(result, "hybrid-mass")
+    assert data.solution == pytest.approx(1578.63, abs=0.01)
+    assert data.published_value == 1650
+    assert data.difference == pytest.approx(1578.63 - 1650, abs=0.01)
     # the solution is exact to 0.1 kg: the residual changes sign within +-0.05 kg
     scenario = result.scenario
-    target = data["target"]["value"]
+    target = data.target.value
     below, above = (
-        single_run(scenario, scenario.vehicles[0], "wltc_class3b", "mass_kg", data["solution"] + d)[
+        single_run(scenario, scenario.vehicles[0], "wltc_class3b", "mass_kg", data.solution + d)[
             "hybrid_fuel_l_100km"
         ]
         for d in (-0.05, 0.05)
     )
     assert below < target < above
-    assert data["figures_at_solution"]["hybrid_fuel_l_100km"] == pytest.approx(target, rel=1e-9)
+    assert data.figures_at_solution["hybrid_fuel_l_100km"] == pytest.approx(target, rel=1e-9)
     assert target == pytest.approx(result.summary.iloc[0]["fuel_l_100km"], rel=1e-15)
     sweep = study(result, "hybrid-mass").table
     assert sweep["is_solution"].sum() == 1 and len(sweep) == 14  # 13 steps of 50 kg + solution
@@ -128,9 +129,9 @@ def test_solve_against_a_number_and_with_no_crossing():
         " figure: fuel_l_100km, target: 20.0, bounds: [1000, 1300]}\n"
     )
     result = run_text(text)
-    ok = study(result, "ok").data
+    ok = study(result, "ok")
     v, c = with_field(
-        result.scenario.vehicles[0], result.scenario.constants, "drag_coefficient", ok["solution"]
+        result.scenario.vehicles[0], result.scenario.constants, "drag_coefficient", ok.solution
     )
     assert totals(interval_table(load_builtin("wltc"), v, c))["fuel_l_100km"] == pytest.approx(
         6.0, rel=1e-9
@@ -261,18 +262,18 @@ def test_comparison_with_a_known_perturbation(write, engine_table):
         roadload.load_scenario(compare_scenario(write, ref, ", smoothing_samples: 10"))
     )
     assert result.errors == []
-    stats = study(result, "cmp").data["statistics"]
+    stats = study(result, "cmp").statistics
     fw = stats["force_wheel_n"]
-    assert fw["mean_difference"] == pytest.approx(-(5.0 + 50.0 / t.size), rel=1e-12)
-    assert fw["rms_difference"] == pytest.approx(
+    assert fw.mean_difference == pytest.approx(-(5.0 + 50.0 / t.size), rel=1e-12)
+    assert fw.rms_difference == pytest.approx(
         np.sqrt((5.0**2 * (t.size - 1) + 55.0**2) / t.size), rel=1e-12
     )
-    assert fw["max_abs_difference"] == pytest.approx(55.0, rel=1e-12)
-    assert fw["max_abs_difference_time_s"] == 100.0
+    assert fw.max_abs_difference == pytest.approx(55.0, rel=1e-12)
+    assert fw.max_abs_difference_time_s == 100.0
     fuel = stats["fuel_l"]
-    assert fuel["total"] == "final value"
+    assert fuel.total == "final value"
     # Eq. (18): (Q_ref - Q) / Q_ref = (1.02 - 1) / 1.02
-    assert fuel["diff_pct"] == pytest.approx(0.02 / 1.02 * 100, rel=1e-12)
+    assert fuel.diff_pct == pytest.approx(0.02 / 1.02 * 100, rel=1e-12)
     table = study(result, "cmp").table
     assert {"force_wheel_n_engine_smoothed", "force_wheel_n_reference_smoothed"} <= set(
         table.columns
@@ -289,9 +290,8 @@ def test_reference_is_interpolated_on_the_cycle_time(write, engine_table):
         {"time_s": t, "speed_kmh": np.interp(t, engine_table["time_s"], engine_table["speed_kmh"])}
     )
     result = roadload.run_scenario(roadload.load_scenario(compare_scenario(write, ref)))
-    assert study(result, "cmp").data["statistics"]["speed_kmh"][
-        "max_abs_difference"
-    ] == pytest.approx(0, abs=1e-12)
+    speed = study(result, "cmp").statistics["speed_kmh"]
+    assert speed.max_abs_difference == pytest.approx(0, abs=1e-12)
 
 
 def test_eq21_rolling_resistance_from_transmission_torque(write, engine_table):
@@ -310,8 +310,8 @@ def test_eq21_rolling_resistance_from_transmission_torque(write, engine_table):
     result = roadload.run_scenario(
         roadload.load_scenario(compare_scenario(write, ref, ", wheel_radius_m: 0.30"))
     )
-    stats = study(result, "cmp").data["statistics"]["force_rolling_n"]
-    assert stats["max_abs_difference"] == pytest.approx(0, abs=1e-9)
+    stats = study(result, "cmp").statistics["force_rolling_n"]
+    assert stats.max_abs_difference == pytest.approx(0, abs=1e-9)
 
 
 def test_reference_not_covering_the_cycle(write, engine_table):
@@ -433,7 +433,7 @@ def test_reference_file_with_blank_lines(write, engine_table):
     )
     result = roadload.run_scenario(roadload.load_scenario(path))
     assert result.errors == []
-    assert study(result, "c").data["statistics"]["force_wheel_n"]["max_abs_difference"] == 0
+    assert study(result, "c").statistics["force_wheel_n"].max_abs_difference == 0
 
 
 HILL_CYCLE = """time_s,speed_kmh,grade_pct
@@ -535,16 +535,15 @@ def test_a_sweep_skips_the_vehicles_without_the_field_and_says_so():
     result = run_text(text)
     assert result.errors == []
     s = study(result, "s")
-    assert s.data["vehicles"] == ["eq4"]
-    assert s.data["skipped"] == [
-        {
-            "vehicle": "ref-1200",
-            "reason": "its rolling_resistance model is 'speed_linear', which has no mu_s",
-        },
-        {"vehicle": "rl", "reason": "it gives road_load coefficients instead"},
-    ]
+    assert s.vehicles == ("eq4",)
+    assert s.skipped == (
+        SkippedVehicle(
+            "ref-1200", "its rolling_resistance model is 'speed_linear', which has no mu_s"
+        ),
+        SkippedVehicle("rl", "it gives road_load coefficients instead"),
+    )
     assert set(s.table["vehicle"]) == {"eq4"} and len(s.table) == 2
-    json.dumps(s.data)  # studies/<id>.json carries it
+    json.dumps(s.to_json())  # studies/<id>.json carries it
 
 
 def test_a_sweep_of_drag_skips_the_road_load_vehicle():
@@ -552,10 +551,8 @@ def test_a_sweep_of_drag_skips_the_road_load_vehicle():
         "\nstudies:\n  - {id: s, kind: sweep, field: drag_coefficient, values: [0.3]}\n"
     )
     s = study(run_text(text), "s")
-    assert s.data["vehicles"] == ["ref-1200", "eq4"]
-    assert s.data["skipped"] == [
-        {"vehicle": "rl", "reason": "it gives road_load coefficients instead"}
-    ]
+    assert s.vehicles == ("ref-1200", "eq4")
+    assert s.skipped == (SkippedVehicle("rl", "it gives road_load coefficients instead"),)
 
 
 def test_a_sweep_no_vehicle_can_take_fails_and_a_named_vehicle_must_have_the_field():
@@ -571,7 +568,7 @@ def test_a_sweep_no_vehicle_can_take_fails_and_a_named_vehicle_must_have_the_fie
         "s.yaml: studies[1] (named): field 'mu_s': vehicle 'rl' cannot vary it: it gives "
         "road_load coefficients instead",
     ]
-    assert study(run_text(text.replace("eq4, rl", "eq4")), "named").data["skipped"] == []
+    assert study(run_text(text.replace("eq4, rl", "eq4")), "named").skipped == ()
 
 
 def test_reference_speeds_beyond_eq23_leave_the_overall_ratio_empty():

@@ -28,7 +28,7 @@ from roadload.errors import ExportError
 from roadload.exporters import workbook as wbmod
 from roadload.exporters.workbook import DATA_FIRST_ROW, defined_names, sheet_names, write_workbook
 from roadload.report import report_context, write_report
-from roadload.run import StudyResult
+from roadload.study_results import OtherResult
 
 ROOT = Path(__file__).resolve().parents[1]
 EPOCH = "1700000000"  # 2023-11-14T22:13:20Z
@@ -442,7 +442,7 @@ def test_about_sheet(written):
 
 def test_studies_sheet_holds_values(tmp_path, results, epoch):
     result = results["weird"]
-    study = StudyResult(
+    study = OtherResult(
         id="mass-sweep",
         kind="sweep",
         title="=Mass sweep",
@@ -454,7 +454,7 @@ def test_studies_sheet_holds_values(tmp_path, results, epoch):
                 "converged": [True, False, True],
             }
         ),
-        data={"parameter": "mass_kg", "values": [1000, 1200, 1400]},
+        details={"parameter": "mass_kg", "values": [1000, 1200, 1400]},
     )
     result.studies = [study]
     try:

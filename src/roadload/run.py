@@ -11,7 +11,8 @@ from .engine import interval_table
 from .errors import UnknownResultError
 from .problems import InputWarning, StudyFailure
 from .scenario import Scenario
-from .studies import StudyResult, run_studies
+from .studies import run_studies
+from .study_results import StudyResult
 from .summary import (
     PHASE_COLUMNS,
     REFERENCE_COLUMNS,

@@ -1,7 +1,7 @@
 """Studies: sweeps, model comparisons, the inverse problem (Section 6), reference series.
 
-Each study of a scenario becomes a :class:`roadload.run.StudyResult` (a table
-and a JSON-able dict). A study that cannot run raises :class:`StudyError`,
+Each study of a scenario becomes a :class:`roadload.study_results.StudyResult`
+of its kind (a table and typed details). A study that cannot run raises :class:`StudyError`,
 whose message names the scenario file, the study and the field; the scenario's
 other results and studies are unaffected.
 """
@@ -9,7 +9,6 @@ other results and studies are unaffected.
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -37,25 +36,18 @@ from .scenario import (
     Vehicle,
     pydantic_problems,
 )
+from .study_results import (
+    CompareResult,
+    ModelsResult,
+    SignalStatistics,
+    SkippedVehicle,
+    SolveResult,
+    SolveTarget,
+    StudyResult,
+    SweepResult,
+)
 from .summary import figures_from_sums, totals
 from .units import split_unit
-
-
-@dataclass
-class StudyResult:
-    """One study of a scenario (sweep, model comparison, solve, reference comparison)."""
-
-    id: str
-    kind: str
-    """"sweep", "models", "solve" or "compare"."""
-    title: str
-    table: pd.DataFrame
-    """Rows as written to studies/<id>.csv."""
-    data: dict
-    """JSON-able details as written to studies/<id>.json."""
-    series: pd.DataFrame | None = None
-    """Time series behind a study's figures (studies/<id>_series.csv), where it has one."""
-
 
 FIGURES = tuple(f.name for f in SUMMARY_FIELDS)
 MAX_VALUES = 1_000_000
@@ -306,17 +298,17 @@ def run_sweep(scenario: Scenario, index: int, study: SweepStudy):
                 )
             )
     table = pd.concat(frames, ignore_index=True)
-    data = {
-        "id": study.id,
-        "kind": "sweep",
-        "field": field,
-        "column": column_of(field),
-        "values": values.tolist(),
-        "vehicles": [v.id for v in vehicles],
-        "cycles": [c.name for c in cycles],
-        "skipped": skipped,
-    }
-    return StudyResult(study.id, "sweep", study.title or f"Sweep of {field}", table, data)
+    return SweepResult(
+        id=study.id,
+        title=study.title or f"Sweep of {field}",
+        table=table,
+        field=field,
+        column=column_of(field),
+        values=tuple(values.tolist()),
+        vehicles=tuple(v.id for v in vehicles),
+        cycles=tuple(c.name for c in cycles),
+        skipped=tuple(SkippedVehicle(**s) for s in skipped),
+    )
 
 
 # --------------------------------------------------------------------------
@@ -379,17 +371,16 @@ def run_models(scenario: Scenario, index: int, study: ModelsStudy):
                             **figures,
                         }
                     )
-    data = {
-        "id": study.id,
-        "kind": "models",
-        "vehicles": [v.id for v in vehicles],
-        "cycles": [c.name for c in cycles],
-        "rolling_resistance": [describe_model(m) for m in study.rolling_resistance],
-    }
-    data["series_of"] = {"vehicle": vehicles[0].id, "cycle": cycles[0].name}
-    title = study.title or "Rolling-resistance and rotating-mass models"
-    return StudyResult(
-        study.id, "models", title, pd.DataFrame(rows), data, pd.concat(series, ignore_index=True)
+    return ModelsResult(
+        id=study.id,
+        title=study.title or "Rolling-resistance and rotating-mass models",
+        table=pd.DataFrame(rows),
+        series=pd.concat(series, ignore_index=True),
+        vehicles=tuple(v.id for v in vehicles),
+        cycles=tuple(c.name for c in cycles),
+        rolling_resistance=tuple(describe_model(m) for m in study.rolling_resistance),
+        series_vehicle=vehicles[0].id,
+        series_cycle=cycles[0].name,
     )
 
 
@@ -435,7 +426,7 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy):
 
     if isinstance(study.target, float | int):
         target_value, target_vehicle_figures = float(study.target), None
-        target_desc = {"value": target_value}
+        target_desc = SolveTarget(target_value)
     else:
         tv = study.target
         if tv.figure not in FIGURES:
@@ -449,7 +440,7 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy):
         (other,) = _vehicles(scenario, index, study, [tv.vehicle])
         target_vehicle_figures = totals(interval_table(cycle, other, scenario.constants))
         target_value = target_vehicle_figures[tv.figure]
-        target_desc = {"vehicle": other.id, "figure": tv.figure, "value": target_value}
+        target_desc = SolveTarget(target_value, other.id, tv.figure)
 
     def figure_at(x: float) -> dict:
         v, c = with_field(vehicle, scenario.constants, field, x)
@@ -521,31 +512,34 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy):
             "is_solution": values == solution,
         }
     )
-    data = {
-        "id": study.id,
-        "kind": "solve",
-        "field": field,
-        "column": column,
-        "vehicle": vehicle.id,
-        "cycle": cycle.name,
-        "figure": study.figure,
-        "target": target_desc,
-        "bounds": [lo, hi],
-        "solution": float(solution),
-        "figures_at_solution": at_solution,
-        "target_vehicle_figures": target_vehicle_figures,
-    }
+    published = {}
     if study.published_value is not None:
-        data["published_value"] = study.published_value
-        data["published_source"] = study.published_source
-        data["difference"] = float(solution) - study.published_value
-        data["difference_pct"] = (
-            eq.difference_pct(study.published_value, float(solution))
-            if study.published_value
-            else None
-        )
-    title = study.title or f"{column} at which {study.figure} meets the target"
-    return StudyResult(study.id, "solve", title, table, data)
+        published = {
+            "published_value": study.published_value,
+            "published_source": study.published_source,
+            "difference": float(solution) - study.published_value,
+            "difference_pct": (
+                eq.difference_pct(study.published_value, float(solution))
+                if study.published_value
+                else None
+            ),
+        }
+    return SolveResult(
+        id=study.id,
+        title=study.title or f"{column} at which {study.figure} meets the target",
+        table=table,
+        field=field,
+        column=column,
+        vehicle=vehicle.id,
+        cycle=cycle.name,
+        figure=study.figure,
+        target=target_desc,
+        bounds=(lo, hi),
+        solution=float(solution),
+        figures_at_solution=at_solution,
+        target_vehicle_figures=target_vehicle_figures,
+        **published,
+    )
 
 
 def _unit(field: str) -> str:
@@ -704,20 +698,21 @@ def run_compare(scenario: Scenario, index: int, study: CompareStudy):
         if study.smoothing_samples:
             out[f"{s}_engine_smoothed"] = moving_average(engine, study.smoothing_samples)
             out[f"{s}_reference_smoothed"] = moving_average(reference, study.smoothing_samples)
-        stats[s] = comparison_statistics(engine, reference, t, cumulative=(s == "fuel_l"))
-    data = {
-        "id": study.id,
-        "kind": "compare",
-        "vehicle": vehicle.id,
-        "cycle": cycle.name,
-        "file": study.file,
-        "source": study.source,
-        "signals": signals,
-        "smoothing_samples": study.smoothing_samples,
-        "statistics": stats,
-    }
-    title = study.title or f"Comparison with {Path(study.file).name}"
-    return StudyResult(study.id, "compare", title, pd.DataFrame(out), data)
+        stats[s] = SignalStatistics.from_dict(
+            comparison_statistics(engine, reference, t, cumulative=(s == "fuel_l"))
+        )
+    return CompareResult(
+        id=study.id,
+        title=study.title or f"Comparison with {Path(study.file).name}",
+        table=pd.DataFrame(out),
+        vehicle=vehicle.id,
+        cycle=cycle.name,
+        file=study.file,
+        source=study.source,
+        signals=tuple(signals),
+        smoothing_samples=study.smoothing_samples,
+        statistics=stats,
+    )
 
 
 RUNNERS = {"sweep": run_sweep, "models": run_models, "solve": run_solve, "compare": run_compare}
@@ -750,6 +745,7 @@ def run_studies(scenario: Scenario) -> tuple[list[StudyResult], list[StudyFailur
 
 __all__ = [
     "FIELDS",
+    "StudyResult",
     "StudyError",
     "comparison_statistics",
     "constant_parameters",

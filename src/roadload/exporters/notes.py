@@ -10,7 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..problems import InputWarning, StudyFailure
-from ..run import ScenarioResult, StudyResult
+from ..run import ScenarioResult
+from ..study_results import StudyResult
 
 REPORT_BUGS = "this is a bug in roadload: please report it with the scenario file"
 

@@ -135,7 +135,7 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
         studies = folder / "studies"
         write_csv(studies / f"{name}.csv", study.table)
         # the JSON holds the study's details and, like the CSV, every row
-        payload = {**_jsonable(study.data), "rows": _records(study.table)}
+        payload = {**_jsonable(study.to_json()), "rows": _records(study.table)}
         text = json.dumps(payload, indent=2, ensure_ascii=False) + "\n"
         atomic_write_text(studies / f"{name}.json", text)
         written += [studies / f"{name}.csv", studies / f"{name}.json"]

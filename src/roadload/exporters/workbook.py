@@ -73,7 +73,8 @@ from ..parameters import (
     vehicle_parameters,
 )
 from ..problems import StudyFailure
-from ..run import ScenarioResult, StudyResult
+from ..run import ScenarioResult
+from ..study_results import StudyResult
 from . import notes
 
 # -- layout -----------------------------------------------------------------
@@ -1176,10 +1177,11 @@ def _write_studies(ws, f: _Formats, studies: Sequence[StudyResult | StudyFailure
             for j, value in enumerate(record):
                 _write_value(ws, row, j, value)
             row += 1
-        if study.data:
+        details = study.to_json()
+        if details:
             ws.write_string(row, 0, "details", f.bold)
             row += 1
-            for key, value in study.data.items():
+            for key, value in details.items():
                 ws.write_string(row, 0, str(key))
                 if isinstance(value, dict | list | tuple):
                     text = json.dumps(value, ensure_ascii=False, default=str)
