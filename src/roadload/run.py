@@ -7,9 +7,11 @@ from dataclasses import dataclass, field
 import pandas as pd
 
 from .cycles import CycleFacts, canonical_name
-from .engine import interval_table
+from .engine import frame, interval_arrays
 from .errors import UnknownResultError
+from .parameters import constant_parameters, resolve_vehicle
 from .problems import InputWarning, StudyFailure
+from .resolved import VehicleInputs
 from .scenario import Scenario
 from .studies import run_studies
 from .study_results import StudyResult
@@ -42,6 +44,10 @@ class ScenarioResult:
     """What each cycle's trace holds (duration, distance, top speed, extremes), by name."""
     warnings: list[InputWarning] = field(default_factory=list)
     """Inputs accepted but implausible (see :mod:`roadload.plausibility`)."""
+    vehicles: dict[str, VehicleInputs] = field(default_factory=dict)
+    """What the engine read of each vehicle (parameters and models), by id, in file order."""
+    constants: dict[str, float] = field(default_factory=dict)
+    """The constants the engine used (g, air density), by parameter name."""
 
     @property
     def errors(self) -> list[str]:
@@ -84,11 +90,13 @@ class ScenarioResult:
 
 def run_scenario(scenario: Scenario) -> ScenarioResult:
     """Compute the per-interval table and the summaries of every vehicle x cycle."""
+    vehicles = {v.id: resolve_vehicle(v) for v in scenario.vehicles}
+    constants = constant_parameters(scenario.constants)
     tables = {}
     summary_rows, phase_rows = [], []
-    for vehicle in scenario.vehicles:
+    for vehicle in vehicles.values():
         for cycle in scenario.cycles:
-            table = interval_table(cycle, vehicle, scenario.constants)
+            table = frame(cycle, interval_arrays(cycle, vehicle, constants))
             tables[(vehicle.id, cycle.name)] = table
             head = {"scenario": scenario.id, "vehicle": vehicle.id, "cycle": cycle.name}
             figures = totals(table)
@@ -102,6 +110,14 @@ def run_scenario(scenario: Scenario) -> ScenarioResult:
     phases = pd.DataFrame(phase_rows, columns=list(PHASE_COLUMNS))
     studies, failures = run_studies(scenario)
     return ScenarioResult(
-        scenario, tables, summary, phases, studies, failures, scenario.cycle_facts,
+        scenario,
+        tables,
+        summary,
+        phases,
+        studies,
+        failures,
+        scenario.cycle_facts,
         scenario.warnings,
-    )  # fmt: skip
+        vehicles,
+        constants,
+    )

@@ -75,6 +75,7 @@ class Scenario:
         self.spec = spec
         self.id = spec.scenario
         self.title = spec.title or spec.scenario
+        self.description = spec.description
         self.vehicles: list[Vehicle] = list(spec.vehicles)
         self.cycles = cycles
         self.constants = spec.constants
