@@ -6,6 +6,7 @@ import difflib
 
 from pydantic import ValidationError
 
+from .. import models
 from ..columns import SUMMARY_FIELDS
 from ..cycles import canonical_name
 from ..errors import RoadloadError
@@ -34,27 +35,25 @@ class StudyError(RoadloadError):
 # Fields a study may vary
 # --------------------------------------------------------------------------
 
-FIELDS: dict[str, str] = {
-    "mass_kg": "mass_kg",
-    "drag_coefficient": "drag_coefficient",
-    "frontal_area_m2": "frontal_area_m2",
-    "engine_efficiency": "engine_efficiency",
-    "driveline_efficiency": "driveline_efficiency",
-    "recovery_efficiency": "recovery_efficiency",
-    "fuel.density_kg_m3": "fuel_density_kg_m3",
-    "fuel.gcv_mj_kg": "gcv_mj_kg",
-    "rolling_resistance.f_r": "f_r",
-    "rolling_resistance.mu_s": "mu_s",
-    "rolling_resistance.mu_k": "mu_k",
-    "rotating_masses.reference_speed_kmh": "reference_speed_kmh",
-    "rotating_masses.overall_ratio": "overall_ratio",
-    "rotating_masses.gamma": "gamma",
-    "road_load.f0_n": "f0_n",
-    "road_load.f1_n_per_kmh": "f1_n_per_kmh",
-    "road_load.f2_n_per_kmh2": "f2_n_per_kmh2",
-    "constants.g_m_s2": "g_m_s2",
-    "constants.air_density_kg_m3": "air_density_kg_m3",
-}
+def _fields() -> dict[str, str]:
+    by_aspect = {a: models.of_aspect(a) for a in models.ASPECTS}
+    out = {"mass_kg": "mass_kg"}
+    out |= {m.field_path(p.name): p.name for m in by_aspect["road_terms"][:1] for p in m.parameters}
+    out |= {
+        "engine_efficiency": "engine_efficiency",
+        "driveline_efficiency": "driveline_efficiency",
+        "recovery_efficiency": "recovery_efficiency",
+        "fuel.density_kg_m3": "fuel_density_kg_m3",
+        "fuel.gcv_mj_kg": "gcv_mj_kg",
+    }
+    for m in (*by_aspect["rolling_resistance"], *by_aspect["rotating_masses"]):
+        out |= {m.field_path(p.name): p.name for p in m.parameters}
+    out |= {m.field_path(p.name): p.name for m in by_aspect["road_terms"][1:] for p in m.parameters}
+    out |= {f"constants.{p.name}": p.name for p in models.CONSTANT_PARAMETERS}
+    return out
+
+
+FIELDS: dict[str, str] = _fields()
 """Field path (as in the scenario) -> engine parameter name."""
 
 
