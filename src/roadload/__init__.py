@@ -11,25 +11,19 @@ The library API, which the ``report`` command is a thin layer over::
     roadload.write_report(result, "reports")
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("roadload")
-except PackageNotFoundError:  # running from a checkout without installing
-    __version__ = "0.0.0+unknown"
-
-from .cycles import Cycle, Phase, cycle_from_breakpoints, load_builtin, read_cycle_file  # noqa: E402
-from .engine import interval_table  # noqa: E402
-from .errors import CycleError, RoadloadError, ScenarioError, UnknownResultError  # noqa: E402
-from .report import write_report  # noqa: E402
-from .run import ScenarioResult, run_scenario  # noqa: E402
-from .scenario import (  # noqa: E402
+from .cycles import Cycle, Phase, cycle_from_breakpoints, load_builtin, read_cycle_file
+from .engine import interval_table
+from .errors import CycleError, RoadloadError, ScenarioError, UnknownResultError
+from .report import write_report
+from .run import ScenarioResult, run_scenario
+from .scenario import (
     Scenario,
     Vehicle,
     field_limits,
     load_scenario,
     parse_scenario,
 )
+from .version import __version__
 
 __all__ = [
     "Cycle",

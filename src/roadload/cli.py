@@ -7,10 +7,11 @@ from pathlib import Path
 
 import click
 
-from . import __version__, cluster
+from . import cluster
 from . import cycles as cyc
 from .batch import BatchOptions, Outcome, run_batch, usable_cores
 from .report import FORMATS
+from .version import __version__
 
 EXIT_OK = 0
 """Every scenario written (or, with --check, valid)."""

@@ -19,8 +19,10 @@ depends on the model the vehicle chose take it from :data:`MODEL_FORMULAS`.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+
+import numpy as np
 
 from . import equations as eq
 from .models import MODELS, Computation, Model
@@ -496,35 +498,124 @@ def model_key(vehicle, aspect: str) -> str:
     return getattr(vehicle, aspect).model
 
 
+def _per_100km(litres, distance_km):
+    """Eq. (17) where the cycle covers a distance, else NaN."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(distance_km > 0, eq.fuel_consumption_l_100km(litres, distance_km), np.nan)
+
+
+def _saving_pct(fuel_saved_l, fuel_l):
+    """The hybrid's saving as a share of the fuel [%], NaN where no fuel is burnt."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(fuel_l > 0, fuel_saved_l / fuel_l * 100.0, np.nan)
+
+
+def _identity(value):
+    return value
+
+
+def _mj(joules):
+    return joules * 1.0e-6
+
+
+def _km(metres):
+    return np.asarray(metres, dtype=float) / 1000.0
+
+
 @dataclass(frozen=True)
 class SummaryField:
+    """A figure of a cycle or phase, computed from the sums of the per-interval table.
+
+    ``args`` name its inputs: ``sum:col`` the sum of a column over the rows,
+    ``max:col`` their largest value, or another figure; ``formula`` computes the
+    same in the workbook, where ``{sum:col}`` and ``{max:col}`` are the rows'
+    range of the column and ``{figure}`` the cell of another figure in the row.
+    """
+
     name: str
     unit: str
     description: str
     equation: str = ""
+    function: Callable | None = None
+    args: tuple[str, ...] = ()
+    formula: str | None = None
+    """Workbook formula template; None: a value the scenario gives (a reference)."""
+
+
+def _sum_field(name, unit, description, equation, column, function, formula) -> SummaryField:
+    return SummaryField(name, unit, description, equation, function, (f"sum:{column}",), formula)
 
 
 SUMMARY_FIELDS: tuple[SummaryField, ...] = (
-    SummaryField("duration_s", "s", "duration"),
-    SummaryField("distance_km", "km", "distance driven", "trapezoid"),
-    SummaryField("work_rolling_mj", "MJ", "work of the rolling resistance", "Eq. (12)"),
-    SummaryField("work_aero_mj", "MJ", "work of the aerodynamic resistance", "Eq. (13)"),
-    SummaryField("work_grade_mj", "MJ", "work of the grade resistance", "Eq. (6)"),
-    SummaryField("work_inertia_mj", "MJ", "net work of the inertia force", "Eq. (14)"),
-    SummaryField("traction_work_mj", "MJ", "work the powertrain supplies", "Eq. (16)"),
-    SummaryField("recoverable_work_mj", "MJ", "work braking could recover", "Eq. (19)"),
-    SummaryField("fuel_l", "L", "fuel, conventional", "Eq. (15)"),
-    SummaryField("fuel_saved_l", "L", "fuel a mild hybrid saves", "Eq. (20)"),
-    SummaryField("hybrid_fuel_l", "L", "fuel, mild hybrid", "Eq. (15), (20)"),
-    SummaryField("fuel_l_100km", "L/100 km", "consumption, conventional", "Eq. (17)"),
-    SummaryField("hybrid_fuel_l_100km", "L/100 km", "consumption, mild hybrid", "Eq. (17)"),
-    SummaryField("fuel_saving_pct", "%", "fuel the hybrid saves", "Eq. (20)"),
-    SummaryField("max_force_wheel_n", "N", "largest longitudinal wheel force", "Eq. (1)"),
-)
+    _sum_field("duration_s", "s", "duration", "", "dt_s", _identity, "SUM({sum:dt_s})"),
+    _sum_field(
+        "distance_km", "km", "distance driven", "trapezoid", "dist_m", _km,
+        "SUM({sum:dist_m})/1000",
+    ),
+    *(
+        _sum_field(
+            f"{term}_mj", "MJ", description, equation, f"{term}_j", _mj,
+            f"SUM({{sum:{term}_j}})/1000000",
+        )
+        for term, description, equation in (
+            ("work_rolling", "work of the rolling resistance", "Eq. (12)"),
+            ("work_aero", "work of the aerodynamic resistance", "Eq. (13)"),
+            ("work_grade", "work of the grade resistance", "Eq. (6)"),
+            ("work_inertia", "net work of the inertia force", "Eq. (14)"),
+            ("traction_work", "work the powertrain supplies", "Eq. (16)"),
+            ("recoverable_work", "work braking could recover", "Eq. (19)"),
+        )
+    ),
+    _sum_field("fuel_l", "L", "fuel, conventional", "Eq. (15)", "fuel_l", np.asarray,
+               "SUM({sum:fuel_l})"),
+    _sum_field("fuel_saved_l", "L", "fuel a mild hybrid saves", "Eq. (20)", "fuel_saved_l",
+               np.asarray, "SUM({sum:fuel_saved_l})"),
+    SummaryField(
+        "hybrid_fuel_l", "L", "fuel, mild hybrid", "Eq. (15), (20)", eq.hybrid_fuel_l,
+        ("fuel_l", "fuel_saved_l"), "{fuel_l}-{fuel_saved_l}",
+    ),
+    SummaryField(
+        "fuel_l_100km", "L/100 km", "consumption, conventional", "Eq. (17)", _per_100km,
+        ("fuel_l", "distance_km"), "IF({distance_km}>0,{fuel_l}*100/{distance_km},NA())",
+    ),
+    SummaryField(
+        "hybrid_fuel_l_100km", "L/100 km", "consumption, mild hybrid", "Eq. (17)", _per_100km,
+        ("hybrid_fuel_l", "distance_km"),
+        "IF({distance_km}>0,{hybrid_fuel_l}*100/{distance_km},NA())",
+    ),
+    SummaryField(
+        "fuel_saving_pct", "%", "fuel the hybrid saves", "Eq. (20)", _saving_pct,
+        ("fuel_saved_l", "fuel_l"), "IF({fuel_l}>0,{fuel_saved_l}/{fuel_l}*100,NA())",
+    ),
+    SummaryField(
+        "max_force_wheel_n", "N", "largest longitudinal wheel force", "Eq. (1)", _identity,
+        ("max:force_wheel_n",), "MAX({max:force_wheel_n})",
+    ),
+)  # fmt: skip
+"""The figures of a cycle or phase, in the order the tables print them."""
+
 REFERENCE_FIELDS: tuple[SummaryField, ...] = (
     SummaryField("reference_fuel_l_100km", "L/100 km", "reference consumption, conventional"),
-    SummaryField("diff_pct", "%", "difference from the reference", "Eq. (18)"),
+    SummaryField(
+        "diff_pct", "%", "difference from the reference", "Eq. (18)", eq.difference_pct,
+        ("reference_fuel_l_100km", "fuel_l_100km"),
+        "({reference_fuel_l_100km}-{fuel_l_100km})/{reference_fuel_l_100km}*100",
+    ),
     SummaryField("reference_hybrid_fuel_l_100km", "L/100 km", "reference consumption, hybrid"),
-    SummaryField("hybrid_diff_pct", "%", "difference from the hybrid reference", "Eq. (18)"),
+    SummaryField(
+        "hybrid_diff_pct", "%", "difference from the hybrid reference", "Eq. (18)",
+        eq.difference_pct, ("reference_hybrid_fuel_l_100km", "hybrid_fuel_l_100km"),
+        "({reference_hybrid_fuel_l_100km}-{hybrid_fuel_l_100km})"
+        "/{reference_hybrid_fuel_l_100km}*100",
+    ),
     SummaryField("reference_source", "", "where the reference value comes from"),
+)  # fmt: skip
+"""Eq. (18) against the values a scenario gives; the workbook's formulas compute the
+differences, the references are values."""
+
+SUM_COLUMNS: tuple[str, ...] = tuple(
+    dict.fromkeys(
+        a.partition(":")[2] for f in SUMMARY_FIELDS for a in f.args if a.startswith("sum:")
+    )
 )
+"""Per-interval columns whose sums make the summary (with the largest wheel force)."""

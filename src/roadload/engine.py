@@ -13,14 +13,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .columns import NAMES, computation
+from .columns import NAMES, SUM_COLUMNS, computation
 from .cycles import Cycle
 from .method import DISCRETISATION_RULES
 from .models import Model
 from .parameters import constant_parameters, resolve_vehicle
 from .resolved import VehicleInputs
 from .schema import Constants, Vehicle
-from .summary import SUM_COLUMNS
 
 
 def discretisation_rules() -> list[str]:

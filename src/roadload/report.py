@@ -9,7 +9,6 @@ from collections.abc import Callable, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 
-from . import __version__
 from .errors import InputFileError, UsageError
 from .exporters.tables import write_tables
 from .inputs import sha256_of
@@ -17,6 +16,7 @@ from .naming import safe_name
 from .reportdir import ReportFolder, check_target, open_folder
 from .run import ScenarioResult
 from .scenario import Scenario
+from .version import __version__
 
 Exporter = Callable[[ScenarioResult, Path, dict], list[Path]]
 

@@ -72,23 +72,32 @@ class Scenario:
         studies: Sequence[tuple[int, Study]] = (),
         study_errors: Sequence[StudyFailure] = (),
     ):
-        self.spec = spec
-        self.id = spec.scenario
-        self.title = spec.title or spec.scenario
-        self.description = spec.description
-        self.vehicles: list[Vehicle] = list(spec.vehicles)
-        self.cycles = cycles
-        self.constants = spec.constants
-        self.references = list(spec.references)
-        self.path = path
-        self.text = text
-        """The scenario as YAML text (a mapping's YAML dump): the PDF attaches it."""
-        self.base_dir = base_dir or (path.parent if path else Path.cwd())
-        """Where relative cycle and reference files are found."""
-        self.studies: tuple[tuple[int, Study], ...] = tuple(studies)
-        """Valid studies with their index in the file."""
-        self.study_errors: tuple[StudyFailure, ...] = tuple(study_errors)
-        """The studies that failed validation (the rest still runs)."""
+        fields = {
+            "spec": spec,
+            "id": spec.scenario,
+            "title": spec.title or spec.scenario,
+            "description": spec.description,
+            "vehicles": tuple(spec.vehicles),
+            "cycles": tuple(cycles),
+            "constants": spec.constants,
+            "references": tuple(spec.references),
+            "path": path,
+            # the scenario as YAML text (a mapping's YAML dump): the PDF attaches it
+            "text": text,
+            # where relative cycle and reference files are found
+            "base_dir": base_dir or (path.parent if path else Path.cwd()),
+            # valid studies with their index in the file
+            "studies": tuple(studies),
+            # the studies that failed validation (the rest still runs)
+            "study_errors": tuple(study_errors),
+        }
+        for name, value in fields.items():
+            object.__setattr__(self, name, value)
+
+    def __setattr__(self, name, value):
+        raise AttributeError(
+            f"a Scenario is immutable (setting {name!r}); parse_scenario builds a new one"
+        )
 
     @functools.cached_property
     def cycle_facts(self) -> dict[str, cyc.CycleFacts]:
@@ -406,6 +415,20 @@ def parse_scenario(
         base = Path(base_dir)
     else:
         base = path.parent if path is not None else Path.cwd()
+    raw, text = _raw_and_text(source, path)
+    spec = _validated(raw, path)
+    loaded = [_load_cycle(entry, i, base, path) for i, entry in enumerate(spec.cycles)]
+    loaded = _tell_apart(list(spec.cycles), loaded, base)
+    names = [c.name for c in loaded]
+    problems = _cycle_name_problems(spec, loaded) + _reference_problems(spec, names)
+    if problems:
+        raise ScenarioError(path, problems)
+    studies, failures = _validate_studies(spec.studies, path)
+    return Scenario(spec, loaded, path, text, base, studies, failures)
+
+
+def _raw_and_text(source, path: Path | None) -> tuple[Any, str]:
+    """The scenario as YAML would load it, and its YAML text."""
     if isinstance(source, Mapping):
         problems: list[tuple[str | None, str]] = []
         raw = _plain(source, [], problems)
@@ -423,6 +446,11 @@ def parse_scenario(
             f"parse_scenario takes YAML text or a mapping, not {type(source).__name__}; "
             "load_scenario reads a file"
         )
+    return raw, text
+
+
+def _validated(raw, path: Path | None) -> ScenarioFile:
+    """The scenario mapping through ``inherits:`` and the schema."""
     if not isinstance(raw, dict):
         raise ScenarioError(path, [(None, "a scenario file must be a YAML mapping")])
     if isinstance(raw.get("vehicles"), list):
@@ -432,9 +460,12 @@ def parse_scenario(
     except ValidationError as err:
         raise ScenarioError(path, pydantic_problems(err)) from None
 
-    loaded = [_load_cycle(entry, i, base, path) for i, entry in enumerate(spec.cycles)]
-    loaded = _tell_apart(list(spec.cycles), loaded, base)
-    problems = []
+    return spec
+
+
+def _cycle_name_problems(spec: ScenarioFile, loaded: list[cyc.Cycle]) -> list[tuple[str, str]]:
+    """Cycles listed twice, names that clash or write the same files, ids of vehicles too."""
+    problems: list[tuple[str, str]] = []
     names = [c.name for c in loaded]
     sources = [_source(e, c) for e, c in zip(spec.cycles, loaded, strict=True)]
     for i, n in enumerate(names):
@@ -458,6 +489,12 @@ def parse_scenario(
         if (problem := formula_start_problem(n))
         and not (isinstance(spec.cycles[i], CycleSpec) and spec.cycles[i].name)
     ]
+    return problems
+
+
+def _reference_problems(spec: ScenarioFile, names: list[str]) -> list[tuple[str, str]]:
+    """References given twice, or naming a vehicle or cycle the scenario does not have."""
+    problems: list[tuple[str, str]] = []
     seen_refs: dict[tuple[str, str], int] = {}
     for i, r in enumerate(spec.references):
         key = (r.vehicle, _cycle_key(r.cycle))
@@ -486,10 +523,7 @@ def parse_scenario(
                     f"cycle {r.cycle!r} is not in this scenario's cycles: {', '.join(names)}",
                 )
             )
-    if problems:
-        raise ScenarioError(path, problems)
-    studies, failures = _validate_studies(spec.studies, path)
-    return Scenario(spec, loaded, path, text, base, studies, failures)
+    return problems
 
 
 _STUDY_ADAPTER = TypeAdapter(Study)

@@ -35,6 +35,7 @@ class StudyError(RoadloadError):
 # Fields a study may vary
 # --------------------------------------------------------------------------
 
+
 def _fields() -> dict[str, str]:
     by_aspect = {a: models.of_aspect(a) for a in models.ASPECTS}
     out = {"mass_kg": "mass_kg"}
