@@ -7,6 +7,7 @@ run (module-scoped fixture), with a profile that forces recalculation on load.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import zipfile
@@ -23,10 +24,17 @@ import roadload
 from _problem_scenario import ONLY_FAILING, STALE, problem_result
 from _workbook_helpers import close, formula_cells, mismatches, values
 from lo_recalc import recalculate, require_soffice
-from roadload import columns
+from roadload import columns, models
 from roadload.errors import ExportError
 from roadload.exporters import workbook as wbmod
-from roadload.exporters.workbook import DATA_FIRST_ROW, defined_names, sheet_names, write_workbook
+from roadload.exporters.workbook import (
+    DATA_FIRST_ROW,
+    defined_names,
+    layout,
+    sheet_names,
+    write_workbook,
+)
+from roadload.exporters.workbook.formats import cached
 from roadload.report import report_context, write_report
 from roadload.study_results import OtherResult
 
@@ -416,7 +424,7 @@ def test_parameters_sheet_lists_every_engine_input(written):
     result, path = written["hill"]
     sheet = values(path)["Parameters"]
     fields = [row[4] for row in sheet]
-    for p in (*wbmod.VEHICLE_PARAMETERS, *wbmod.CONSTANT_PARAMETERS):
+    for p in (*models.ALL_VEHICLE_PARAMETERS, *models.CONSTANT_PARAMETERS):
         assert p.name in fields
     row = sheet[fields.index("mu_s")]
     # only base-eq4 uses Eq. (4): the others leave the cell empty
@@ -504,53 +512,50 @@ def test_report_writes_the_workbook(tmp_path, results, monkeypatch):
     ]
 
 
-def test_model_without_formula_is_an_error(tmp_path, results, monkeypatch):
-    rolling = dict(columns.MODEL_FORMULAS["rolling_resistance"])
-    del rolling["speed_linear"]
-    monkeypatch.setitem(columns.MODEL_FORMULAS, "rolling_resistance", rolling)
-    with pytest.raises(ExportError, match="speed_linear"):
-        write_workbook(results["paper"], tmp_path, report_context(results["paper"]))
-    assert list(tmp_path.iterdir()) == []
+def _with_rolling_model(result, vehicle_id: str, model):
+    """``result`` with one vehicle's rolling-resistance model replaced (undo with the return)."""
+    original = result.vehicles[vehicle_id]
+    chosen = {**original.models, "rolling_resistance": model}
+    result.vehicles[vehicle_id] = dataclasses.replace(original, models=chosen)
+    return original
 
 
-def test_engine_model_the_formulas_do_not_reproduce_is_an_error(tmp_path, results):
-    """The engine computed a column some other way: export refuses to freeze it."""
-    result = results["weird"]
-    key = next(iter(result.tables))
-    original = result.tables[key]
-    changed = original.copy()
-    changed["force_aero_n"] = changed["force_aero_n"] * 1.01
-    result.tables[key] = changed
+def test_model_without_formula_is_an_error(tmp_path, results):
+    result = results["paper"]
+    vid = next(iter(result.vehicles))
+    speed_linear = result.vehicles[vid].models["rolling_resistance"]
+    assert speed_linear.name == "speed_linear"
+    original = _with_rolling_model(result, vid, dataclasses.replace(speed_linear, computations={}))
     try:
-        with pytest.raises(ExportError, match="force_aero_n"):
+        with pytest.raises(ExportError, match="speed_linear"):
             write_workbook(result, tmp_path, report_context(result))
     finally:
-        result.tables[key] = original
+        result.vehicles[vid] = original
     assert list(tmp_path.iterdir()) == []
 
 
-def test_parameter_no_formula_reads_is_an_error(tmp_path, results, monkeypatch):
-    real = wbmod.vehicle_parameters
+def test_template_reading_another_models_parameter_is_an_error(tmp_path, results):
+    result = results["paper"]
+    vid = next(iter(result.vehicles))
+    speed_linear = result.vehicles[vid].models["rolling_resistance"]
+    wrong = dataclasses.replace(speed_linear.computations["f_r"], formula="{vehicle:mu_s}")
+    model = dataclasses.replace(speed_linear, computations={"f_r": wrong})
+    original = _with_rolling_model(result, vid, model)
+    try:
+        with pytest.raises(ExportError, match="mu_s"):
+            write_workbook(result, tmp_path, report_context(result))
+    finally:
+        result.vehicles[vid] = original
 
-    def with_coastdown(vehicle):
-        return {**real(vehicle), "f0_n": 120.0}
 
-    monkeypatch.setattr(wbmod, "vehicle_parameters", with_coastdown)
-    with pytest.raises(ExportError, match="f0_n"):
-        write_workbook(results["paper"], tmp_path, report_context(results["paper"]))
-
-
-def test_template_reading_another_models_parameter_is_an_error(tmp_path, results, monkeypatch):
-    rolling = {**columns.MODEL_FORMULAS["rolling_resistance"], "speed_linear": "{vehicle:mu_s}"}
-    monkeypatch.setitem(columns.MODEL_FORMULAS, "rolling_resistance", rolling)
-    with pytest.raises(ExportError, match="mu_s"):
-        write_workbook(results["paper"], tmp_path, report_context(results["paper"]))
+# (that the formulas give the engine's numbers, and read every parameter, for every model
+# and shipped scenario, is test_workbook_formulas.py's: the export no longer evaluates them)
 
 
 def test_cached_error_for_non_finite():
-    assert wbmod._cached(1.5) == 1.5
-    assert wbmod._cached(math.nan, "#N/A") == "#N/A"
-    assert wbmod._cached(math.inf) == "#NUM!"
+    assert cached(1.5) == 1.5
+    assert cached(math.nan, "#N/A") == "#N/A"
+    assert cached(math.inf) == "#NUM!"
 
 
 # -- problems: warnings, stale files, cycle facts, failed studies, limits -----------------
@@ -678,7 +683,7 @@ def test_check_limits_refuses_a_cycle_longer_than_a_sheet():
 
 
 def test_write_workbook_checks_the_limits_before_any_file(tmp_path, results, monkeypatch):
-    monkeypatch.setattr(wbmod, "MAX_CYCLE_SAMPLES", 100)
+    monkeypatch.setattr(layout, "MAX_CYCLE_SAMPLES", 100)
     with pytest.raises(ExportError, match="cycle 'wltc_class3b' has 1,801 samples"):
         write_workbook(results["paper"], tmp_path / "out", report_context(results["paper"]))
     assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())

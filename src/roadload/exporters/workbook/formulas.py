@@ -1,0 +1,182 @@
+"""Formula templates -> cell formulas: the per-interval columns and the Summary figures.
+
+A column's template comes from the model registry through
+:func:`roadload.columns.computation` for the models the vehicle used (see
+:mod:`roadload.columns` for the template syntax); :func:`compile_template`
+turns it into a ``str.format`` string over the row ``{r}`` and the row before
+``{p}``, with the vehicle's defined names in place of its parameters.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from xlsxwriter.utility import xl_col_to_name
+
+from ...columns import COLUMNS, computation
+from ...errors import ExportError
+from ...models import CONSTANT_PARAMETERS
+from ...resolved import VehicleInputs
+
+TEMPLATE_FIELD = re.compile(r"\{([^{}]*)\}")
+"""A ``{field}`` of a formula template."""
+
+# Summary figures as formulas. ``{sum:col}`` is SUM over the rows of the
+# vehicle x cycle sheet that the row totals (the whole cycle or one phase),
+# ``{max:col}`` the MAX over them, ``{field}`` the cell of another figure in
+# the same row. They mirror :func:`roadload.summary.totals` and
+# :func:`roadload.summary.reference_figures`.
+SUMMARY_FORMULAS: dict[str, str] = {
+    "duration_s": "SUM({sum:dt_s})",
+    "distance_km": "SUM({sum:dist_m})/1000",
+    "work_rolling_mj": "SUM({sum:work_rolling_j})/1000000",
+    "work_aero_mj": "SUM({sum:work_aero_j})/1000000",
+    "work_grade_mj": "SUM({sum:work_grade_j})/1000000",
+    "work_inertia_mj": "SUM({sum:work_inertia_j})/1000000",
+    "traction_work_mj": "SUM({sum:traction_work_j})/1000000",
+    "recoverable_work_mj": "SUM({sum:recoverable_work_j})/1000000",
+    "fuel_l": "SUM({sum:fuel_l})",
+    "fuel_saved_l": "SUM({sum:fuel_saved_l})",
+    "hybrid_fuel_l": "{fuel_l}-{fuel_saved_l}",
+    "fuel_l_100km": "IF({distance_km}>0,{fuel_l}*100/{distance_km},NA())",
+    "hybrid_fuel_l_100km": "IF({distance_km}>0,{hybrid_fuel_l}*100/{distance_km},NA())",
+    "fuel_saving_pct": "IF({fuel_l}>0,{fuel_saved_l}/{fuel_l}*100,NA())",
+    "max_force_wheel_n": "MAX({max:force_wheel_n})",
+    # Eq. (18), only where the scenario gives the reference value
+    "diff_pct": "({reference_fuel_l_100km}-{fuel_l_100km})/{reference_fuel_l_100km}*100",
+    "hybrid_diff_pct": "({reference_hybrid_fuel_l_100km}-{hybrid_fuel_l_100km})"
+    "/{reference_hybrid_fuel_l_100km}*100",
+}
+"""Formula template of every computed summary figure."""
+REFERENCE_INPUTS = {
+    "reference_fuel_l_100km": "fuel_l_100km",
+    "reference_hybrid_fuel_l_100km": "hybrid_fuel_l_100km",
+}
+"""Reference figures given by the scenario (values), by the Reference attribute."""
+EMPTY_RANGE = {"sum": "0", "max": "NA()"}
+"""What ``{sum:...}`` and ``{max:...}`` become for a phase without samples."""
+
+
+@dataclass
+class CompiledColumn:
+    """A per-interval column ready to write: str.format templates over {r} and {p}."""
+
+    index: int
+    name: str
+    number_format: str
+    is_input: bool
+    first: str | None
+    rest: str | None
+    first_template: str | None = None
+    """The registry template the first row was compiled from."""
+    rest_template: str | None = None
+    """The registry template the other rows were compiled from."""
+
+
+def compile_template(
+    template: str,
+    letters: dict[str, str],
+    vehicle_names: dict[str, str],
+    const_names: dict[str, str],
+    *,
+    own: str,
+    allow_prev: bool,
+    where: str,
+) -> str:
+    """A column's formula template -> a ``str.format`` string over ``{r}`` and ``{p}``.
+
+    ``{r}`` is the cell's 1-based row and ``{p}`` the row before. ``vehicle_names``
+    holds only the parameters the vehicle has, so a template that reads a
+    parameter of another model fails here.
+    """
+    parts = []
+    pos = 0
+    for m in TEMPLATE_FIELD.finditer(template):
+        literal = template[pos : m.start()]
+        if "{" in literal or "}" in literal:
+            raise ExportError(f"{where}: unbalanced brace in formula template {template!r}")
+        parts.append(literal)
+        pos = m.end()
+        parts.append(
+            _field(m.group(1), letters, vehicle_names, const_names, own, allow_prev, where)
+        )
+    rest = template[pos:]
+    if "{" in rest or "}" in rest:
+        raise ExportError(f"{where}: unbalanced brace in formula template {template!r}")
+    parts.append(rest)
+    # the literal text holds no brace, so str.format only sees {r} and {p}
+    return "".join(parts)
+
+
+def _field(key, letters, vehicle_names, const_names, own, allow_prev, where) -> str:
+    """One ``{field}`` of a template as formula text."""
+    if key.startswith("vehicle:"):
+        field = key.removeprefix("vehicle:")
+        if field not in vehicle_names:
+            raise ExportError(
+                f"{where}: the formula reads parameter {field!r}, which this vehicle "
+                f"does not have (its parameters: {', '.join(vehicle_names)})"
+            )
+        return vehicle_names[field]
+    if key.startswith("const:"):
+        field = key.removeprefix("const:")
+        if field not in const_names:
+            raise ExportError(f"{where}: unknown scenario constant {field!r} in the formula")
+        return const_names[field]
+    column, _, rel = key.partition("@")
+    if column not in letters:
+        raise ExportError(f"{where}: the formula reads unknown column {column!r}")
+    if rel not in ("", "prev"):
+        raise ExportError(f"{where}: unknown row reference {key!r} (only '@prev')")
+    if rel and not allow_prev:
+        raise ExportError(
+            f"{where}: the first row's formula reads the row before it ({key!r}); "
+            "give the column a 'first' template"
+        )
+    if not rel and column == own:
+        raise ExportError(f"{where}: the formula reads its own cell")
+    return letters[column] + ("{p}" if rel else "{r}")
+
+
+def _templates(column, vehicle: VehicleInputs) -> tuple[str, str | None]:
+    """(formula, first-row formula) of a computed column for the vehicle's models."""
+    try:
+        how = computation(column.name, vehicle.models)
+    except KeyError as exc:
+        raise ExportError(
+            f"vehicle {vehicle.id!r}: {exc.args[0]}, which gives it no spreadsheet formula "
+            "(roadload.models), so the column cannot be written as a formula"
+        ) from None
+    return how.formula, how.first
+
+
+def compile_columns(vehicle: VehicleInputs, vehicle_names: dict[str, str]) -> list[CompiledColumn]:
+    """Every per-interval column of a vehicle, compiled from the registry."""
+    names = {k: v for k, v in vehicle_names.items() if k in vehicle.parameters}
+    consts = {p.name: p.name for p in CONSTANT_PARAMETERS}
+    letters = {c.name: xl_col_to_name(i) for i, c in enumerate(COLUMNS)}
+    out = []
+    for i, col in enumerate(COLUMNS):
+        where = f"vehicle {vehicle.id!r}, column {col.name}"
+        if col.model is None and col.formula is None:
+            out.append(CompiledColumn(i, col.name, col.number_format, True, None, None))
+            continue
+        rest_t, first_t = _templates(col, vehicle)
+        first_t = first_t if first_t is not None else rest_t
+        rest = compile_template(
+            rest_t, letters, names, consts, own=col.name, allow_prev=True, where=where
+        )
+        first = compile_template(
+            first_t,
+            letters,
+            names,
+            consts,
+            own=col.name,
+            allow_prev=False,
+            where=where + " (first row)",
+        )
+        out.append(
+            CompiledColumn(i, col.name, col.number_format, False, first, rest, first_t, rest_t)
+        )
+    return out
