@@ -123,15 +123,34 @@ def cell(sheets: dict[str, list[list]], sheet: str, coord: str):
     return rows[row][col]
 
 
-def mismatches(path_formulas: Path, path_values: Path, result: ScenarioResult, limit=10):
+def _column_scales(want: dict) -> dict[tuple[str, str], float]:
+    """Largest engine magnitude of each (sheet, column letter)."""
+    scales: dict[tuple[str, str], float] = {}
+    for (sheet, coord), value in want.items():
+        key = (sheet, coord.rstrip("0123456789"))
+        if math.isfinite(value):
+            scales[key] = max(scales.get(key, 0.0), abs(value))
+    return scales
+
+
+def mismatches(
+    path_formulas: Path,
+    path_values: Path,
+    result: ScenarioResult,
+    limit=10,
+    column_scale_tol: float = 0.0,
+):
     """Formula cells of ``path_formulas`` whose value in ``path_values`` is not the engine's.
 
     Returns (number of formula cells checked, list of mismatches); a formula cell
-    without a known engine value is a mismatch too.
+    without a known engine value is a mismatch too. ``column_scale_tol`` > 0 also
+    accepts a cell within that fraction of its column's largest magnitude (for a
+    running sum that returns to ~0, whose rounding scales with the column, not the cell).
     """
     formulas = formula_cells(path_formulas)
     sheets = values(path_values)
     want = expected_values(values(path_formulas), result)
+    scales = _column_scales(want) if column_scale_tol else {}
     bad = []
     for key, formula in formulas.items():
         got = cell(sheets, *key)
@@ -139,7 +158,13 @@ def mismatches(path_formulas: Path, path_values: Path, result: ScenarioResult, l
             # an empty phase's SUM(0) or a literal formula would land here
             bad.append((key, formula, got, "no engine value known for this cell"))
         elif not close(got, want[key]):
-            bad.append((key, formula, got, want[key]))
+            scale = scales.get((key[0], key[1].rstrip("0123456789")), 0.0)
+            if not (
+                scale
+                and isinstance(got, int | float)
+                and abs(float(got) - want[key]) <= column_scale_tol * scale
+            ):
+                bad.append((key, formula, got, want[key]))
     return len(formulas), bad[:limit] + (
         [f"... {len(bad) - limit} more"] if len(bad) > limit else []
     )

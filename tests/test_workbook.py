@@ -104,6 +104,44 @@ vehicles:
 references:
   - {vehicle: car, cycle: "hill[1]", fuel_l_100km: 5.0, source: "=evil()"}
 """
+NEW_MODELS_YAML = """
+scenario: new-models
+title: The rolling-resistance model quadratic in speed and gamma from inertias
+cycles:
+  - us06
+  - file: {hill}
+    name: hill_commute
+    phases:
+      - {{name: out, start_s: 0, end_s: 155}}
+      - {{name: back, start_s: 155, end_s: 320}}
+vehicles:
+  - id: quadratic
+    mass_kg: 1350
+    drag_coefficient: 0.31
+    frontal_area_m2: 2.2
+    engine_efficiency: 0.24
+    driveline_efficiency: 0.92
+    recovery_efficiency: 0.65
+    fuel: E10
+    rolling_resistance:
+      {{model: speed_quadratic, c0: 0.009, c1_per_kmh: 4.0e-5, c2_per_kmh2: 2.0e-7}}
+  - id: inertias
+    inherits: quadratic
+    rolling_resistance: {{model: speed_linear}}
+    rotating_masses:
+      model: inertias
+      wheels_inertia_kg_m2: 3.2
+      engine_inertia_kg_m2: 0.18
+      wheel_radius_m: 0.31
+      overall_ratio: 11.5
+  - id: both
+    inherits: inertias
+    mass_kg: 1500
+    rolling_resistance:
+      {{model: speed_quadratic, c0: 0.011, c1_per_kmh: 2.0e-5, c2_per_kmh2: 5.0e-7}}
+"""
+"""A scenario with the models added after the paper (speed_quadratic, inertias)."""
+
 INJECTED = [
     '=HYPERLINK("http://example.invalid","click")',
     "+1+2",
@@ -133,10 +171,14 @@ def results(tmp_path_factory):
     paper = roadload.load_scenario(ROOT / "scenarios" / "paper_table1.yaml")
     hill = roadload.load_scenario(ROOT / "scenarios" / "hill_variants.yaml")
     weird = roadload.load_scenario(weird_file)
+    new_file = weird_file.with_name("new_models.yaml")
+    hill_csv = (ROOT / "scenarios" / "cycles" / "hill_commute.csv").as_posix()
+    new_file.write_text(NEW_MODELS_YAML.format(hill=hill_csv), encoding="utf-8")
     return {
         "paper": roadload.run_scenario(paper),
         "hill": roadload.run_scenario(hill),
         "weird": roadload.run_scenario(weird),
+        "new_models": roadload.run_scenario(roadload.load_scenario(new_file)),
     }
 
 
@@ -237,6 +279,53 @@ def test_every_formula_recalculates_to_the_engine(written, recalculated, key):
     expected_min = sum(len(t) for t in result.tables.values()) * 30  # 30 formula columns
     assert n >= expected_min
     assert not bad, bad
+
+
+CUMULATIVE_SCALE_TOL = 1e-12
+"""Absolute tolerance of a cell, as a fraction of its column's largest magnitude: a
+running sum (cumulative inertia work, say) adds ~600 terms, each addition rounding by
+up to 1.1e-16 of the partial sum, so LibreOffice and numpy may differ by ~1e-13 of the
+column's scale where the sum comes back to ~0 J (seen: 1.6e-9 J in a column reaching
+~1e6 J, above the 1e-9 J ABS_TOL); a wrong term moves the column by far more than 1e-12
+of its scale."""
+TOTAL_REL_TOL = 1e-9
+"""Relative tolerance of a recalculated Summary total: LibreOffice's SUM over a column
+(compensated) and numpy's (pairwise) differ by ~1e-14 relative over a few thousand rows;
+a wrong model term moves a total by more than 1e-6 relative."""
+TOTAL_ABS_TOL_MJ = 1e-12
+"""Absolute tolerance of a total [MJ]: the net inertia work of a cycle that starts and
+ends at rest is 0, which both give only to rounding (seen: 8e-17 MJ against 0)."""
+
+
+def test_new_models_recalculate_to_the_engine(written, recalculated):
+    """speed_quadratic and inertias: every interval and every total, recalculated."""
+    result, path = written["new_models"]
+    chosen = {(a, m.name) for v in result.vehicles.values() for a, m in v.models.items()}
+    assert {("rolling_resistance", "speed_quadratic"), ("rotating_masses", "inertias")} <= chosen
+    # the models change the numbers the test compares (otherwise it could not fail)
+    gamma = result.table("inertias", "us06")["gamma"].to_numpy()
+    by_hand = 1 + (3.2 / 0.31**2 + 0.18 * 11.5**2 / 0.31**2) / 1350  # 1.208, from the YAML
+    np.testing.assert_allclose(gamma, by_hand, rtol=1e-12)
+    f_r = result.table("quadratic", "us06")["f_r"].to_numpy()
+    v = result.table("quadratic", "us06")["speed_kmh"].to_numpy()
+    np.testing.assert_allclose(f_r, 0.009 + 4.0e-5 * v + 2.0e-7 * v**2, rtol=1e-12)
+    # every formula cell, per interval and Summary (tolerances in _workbook_helpers.py),
+    # and CUMULATIVE_SCALE_TOL for the running sums
+    n, bad = mismatches(
+        path, recalculated["new_models"], result, column_scale_tol=CUMULATIVE_SCALE_TOL
+    )
+    assert n >= sum(len(t) for t in result.tables.values()) * 30
+    assert not bad, bad
+    # the per-cycle totals, by name, against the engine's summary
+    summary = values(recalculated["new_models"])["Summary"]
+    head = summary[4]
+    rows = summary[8 : 8 + len(result.summary)]
+    for name in ("work_rolling_mj", "work_inertia_mj", "traction_work_mj", "fuel_l_100km"):
+        got = [row[head.index(name)] for row in rows]
+        want = result.summary[name].to_numpy(dtype=float)
+        np.testing.assert_allclose(
+            got, want, rtol=TOTAL_REL_TOL, atol=TOTAL_ABS_TOL_MJ, err_msg=name
+        )
 
 
 @pytest.mark.parametrize("key", ["paper_mass", "paper_cd"])
