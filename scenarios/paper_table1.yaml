@@ -18,5 +18,16 @@ vehicles:
     recovery_efficiency: 0.65
     fuel: E10
 references:
-  - {vehicle: ref-1200, cycle: wltc_class3b, fuel_l_100km: 6.13, hybrid_fuel_l_100km: 5.55,
-     source: "forward-facing MATLAB/Simulink model (paper, Section 5)"}
+  # fuel_l_100km / hybrid_fuel_l_100km: the paper's forward-facing model, which Eq. (18)
+  # compares with; published_*: what the paper printed for this same backward-facing
+  # method, and the Eq. (18) differences it printed, shown beside this tool's values.
+  - vehicle: ref-1200
+    cycle: wltc_class3b
+    fuel_l_100km: 6.13
+    hybrid_fuel_l_100km: 5.55
+    source: "forward-facing MATLAB/Simulink model (paper, Section 5)"
+    published_fuel_l_100km: 6.18
+    published_hybrid_fuel_l_100km: 5.25
+    published_diff_pct: -0.69
+    published_hybrid_diff_pct: 5.45
+    published_source: "the paper's backward-facing estimate (Section 5)"

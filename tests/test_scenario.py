@@ -293,7 +293,13 @@ def scenario_with(path: str, value) -> tuple[dict, str]:
         doc["constants"] = {leaf: value}
         return doc, f"constants.{leaf}"
     if head == "references":
-        doc["references"] = [{"vehicle": "ref-1200", "cycle": "nedc", leaf: value}]
+        base = {
+            "vehicle": "ref-1200",
+            "cycle": "nedc",
+            "fuel_l_100km": 6.13,
+            "hybrid_fuel_l_100km": 5.55,
+        }
+        doc["references"] = [{**base, leaf: value}]
         return doc, f"references[0].{leaf}"
     raise AssertionError(path)  # a study's field: see test_studies
 

@@ -510,6 +510,15 @@ def _saving_pct(fuel_saved_l, fuel_l):
         return np.where(fuel_l > 0, fuel_saved_l / fuel_l * 100.0, np.nan)
 
 
+def delta_pct(published_value, value):
+    """How far this tool's value is from a published one [%]: (value - published) / published.
+
+    Positive when this tool gives more; the opposite sign of Eq. (18), which compares
+    an estimate with a reference model.
+    """
+    return (value - published_value) / published_value * 100.0
+
+
 def _identity(value):
     return value
 
@@ -609,6 +618,28 @@ REFERENCE_FIELDS: tuple[SummaryField, ...] = (
         "/{reference_hybrid_fuel_l_100km}*100",
     ),
     SummaryField("reference_source", "", "where the reference value comes from"),
+    SummaryField(
+        "published_fuel_l_100km", "L/100 km", "the source's value for this method, conventional"
+    ),
+    SummaryField(
+        "published_delta_pct", "%", "this tool against the source's value for this method",
+        "", delta_pct, ("published_fuel_l_100km", "fuel_l_100km"),
+        "({fuel_l_100km}-{published_fuel_l_100km})/{published_fuel_l_100km}*100",
+    ),
+    SummaryField("published_diff_pct", "%", "the difference from the reference the source printed",
+                 "Eq. (18)"),
+    SummaryField(
+        "published_hybrid_fuel_l_100km", "L/100 km", "the source's value for this method, hybrid"
+    ),
+    SummaryField(
+        "published_hybrid_delta_pct", "%", "this tool against the source's value, hybrid",
+        "", delta_pct, ("published_hybrid_fuel_l_100km", "hybrid_fuel_l_100km"),
+        "({hybrid_fuel_l_100km}-{published_hybrid_fuel_l_100km})"
+        "/{published_hybrid_fuel_l_100km}*100",
+    ),
+    SummaryField("published_hybrid_diff_pct", "%",
+                 "the difference from the hybrid reference the source printed", "Eq. (18)"),
+    SummaryField("published_source", "", "where the source printed its values for this method"),
 )  # fmt: skip
 """Eq. (18) against the values a scenario gives; the workbook's formulas compute the
 differences, the references are values."""

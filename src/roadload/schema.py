@@ -137,6 +137,18 @@ LIMITS: dict[str, Limit] = {
     "references.hybrid_fuel_l_100km": Limit(
         0.01, 1000, "L/100 km", "Eq. (18) divides by it; 1000 L/100 km is a heavy truck x 20"
     ),
+    "references.published_fuel_l_100km": Limit(
+        0.01, 1000, "L/100 km", "the source's value; 1000 L/100 km is a heavy truck x 20"
+    ),
+    "references.published_hybrid_fuel_l_100km": Limit(
+        0.01, 1000, "L/100 km", "the source's value; 1000 L/100 km is a heavy truck x 20"
+    ),
+    "references.published_diff_pct": Limit(
+        -1000, 1000, "%", "Eq. (18) as the source printed it; beyond 1000 % is a typo"
+    ),
+    "references.published_hybrid_diff_pct": Limit(
+        -1000, 1000, "%", "Eq. (18) as the source printed it; beyond 1000 % is a typo"
+    ),
     "compare.wheel_radius_m": Limit(
         0.05, 5, "m", "Eq. (21) divides by it; a mining truck's wheel is about 2 m"
     ),
@@ -364,16 +376,48 @@ class CycleSpec(_Strict):
 
 
 class Reference(_Strict):
+    """Values to compare a vehicle on a cycle with.
+
+    ``fuel_l_100km`` and ``hybrid_fuel_l_100km`` come from another model or a
+    test (the paper's forward-facing model): Eq. (18) compares with them. The
+    ``published_*`` values are what the source printed for this same method (and
+    the Eq. 18 differences it printed), so a report shows the source's value
+    beside this tool's.
+    """
+
     vehicle: Id
     cycle: Id
     fuel_l_100km: _bounded("references.fuel_l_100km") | None = None
     hybrid_fuel_l_100km: _bounded("references.hybrid_fuel_l_100km") | None = None
     source: str = ""
+    published_fuel_l_100km: _bounded("references.published_fuel_l_100km") | None = None
+    published_hybrid_fuel_l_100km: _bounded("references.published_hybrid_fuel_l_100km") | None = (
+        None
+    )
+    published_diff_pct: _bounded("references.published_diff_pct") | None = None
+    published_hybrid_diff_pct: _bounded("references.published_hybrid_diff_pct") | None = None
+    published_source: str = ""
+    """Where the source printed its values for this method ("the paper, Section 5")."""
 
     @model_validator(mode="after")
     def _some_value(self):
-        if self.fuel_l_100km is None and self.hybrid_fuel_l_100km is None:
-            raise ValueError("give fuel_l_100km, hybrid_fuel_l_100km or both")
+        values = (
+            self.fuel_l_100km,
+            self.hybrid_fuel_l_100km,
+            self.published_fuel_l_100km,
+            self.published_hybrid_fuel_l_100km,
+        )
+        if all(v is None for v in values):
+            raise ValueError(
+                "give fuel_l_100km, hybrid_fuel_l_100km, published_fuel_l_100km or "
+                "published_hybrid_fuel_l_100km"
+            )
+        if self.published_diff_pct is not None and self.fuel_l_100km is None:
+            raise ValueError("published_diff_pct compares with fuel_l_100km: give it too")
+        if self.published_hybrid_diff_pct is not None and self.hybrid_fuel_l_100km is None:
+            raise ValueError(
+                "published_hybrid_diff_pct compares with hybrid_fuel_l_100km: give it too"
+            )
         return self
 
 

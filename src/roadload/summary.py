@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from . import equations as eq
 from .columns import REFERENCE_FIELDS, SUM_COLUMNS, SUMMARY_FIELDS
 from .schema import Reference
 
@@ -48,20 +47,27 @@ def totals(table: pd.DataFrame) -> dict[str, float]:
 
 
 def reference_figures(figures: dict, reference: Reference | None) -> dict:
-    """Eq. (18) against a reference value, where the scenario gives one."""
-    out = dict.fromkeys(REFERENCE_COLUMNS, float("nan"))
-    out["reference_source"] = ""
+    """Eq. (18) against a reference value, and this tool against the source's published
+    value for the same method, where the scenario gives them (NaN or "" where not)."""
+    out: dict = {f.name: (float("nan") if f.unit else "") for f in REFERENCE_FIELDS}
     if reference is None:
         return out
-    if reference.fuel_l_100km is not None:
-        out["reference_fuel_l_100km"] = reference.fuel_l_100km
-        out["diff_pct"] = eq.difference_pct(reference.fuel_l_100km, figures["fuel_l_100km"])
-    if reference.hybrid_fuel_l_100km is not None:
-        out["reference_hybrid_fuel_l_100km"] = reference.hybrid_fuel_l_100km
-        out["hybrid_diff_pct"] = eq.difference_pct(
-            reference.hybrid_fuel_l_100km, figures["hybrid_fuel_l_100km"]
-        )
+    given = {
+        "reference_fuel_l_100km": reference.fuel_l_100km,
+        "reference_hybrid_fuel_l_100km": reference.hybrid_fuel_l_100km,
+        "published_fuel_l_100km": reference.published_fuel_l_100km,
+        "published_hybrid_fuel_l_100km": reference.published_hybrid_fuel_l_100km,
+        "published_diff_pct": reference.published_diff_pct,
+        "published_hybrid_diff_pct": reference.published_hybrid_diff_pct,
+    }
+    given = {k: v for k, v in given.items() if v is not None}
+    out |= given
+    scope = {**figures, **given}
+    for f in REFERENCE_FIELDS:
+        if f.function is not None and all(a in scope for a in f.args):
+            out[f.name] = f.function(*(scope[a] for a in f.args))
     out["reference_source"] = reference.source
+    out["published_source"] = reference.published_source
     return out
 
 
