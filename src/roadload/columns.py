@@ -549,6 +549,12 @@ class SummaryField:
     args: tuple[str, ...] = ()
     formula: str | None = None
     """Workbook formula template; None: a value the scenario gives (a reference)."""
+    phrase: str = ""
+    """The figure in a sentence ("mild-hybrid consumption"); the description if empty."""
+
+    def __post_init__(self):
+        if not self.phrase:
+            object.__setattr__(self, "phrase", self.description)
 
 
 def _sum_field(name, unit, description, equation, column, function, formula) -> SummaryField:
@@ -586,15 +592,18 @@ SUMMARY_FIELDS: tuple[SummaryField, ...] = (
     SummaryField(
         "fuel_l_100km", "L/100 km", "consumption, conventional", "Eq. (17)", _per_100km,
         ("fuel_l", "distance_km"), "IF({distance_km}>0,{fuel_l}*100/{distance_km},NA())",
+        phrase="conventional consumption",
     ),
     SummaryField(
         "hybrid_fuel_l_100km", "L/100 km", "consumption, mild hybrid", "Eq. (17)", _per_100km,
         ("hybrid_fuel_l", "distance_km"),
         "IF({distance_km}>0,{hybrid_fuel_l}*100/{distance_km},NA())",
+        phrase="mild-hybrid consumption",
     ),
     SummaryField(
         "fuel_saving_pct", "%", "fuel the hybrid saves", "Eq. (20)", _saving_pct,
         ("fuel_saved_l", "fuel_l"), "IF({fuel_l}>0,{fuel_saved_l}/{fuel_l}*100,NA())",
+        phrase="mild hybrid's fuel saving",
     ),
     SummaryField(
         "max_force_wheel_n", "N", "largest longitudinal wheel force", "Eq. (1)", _identity,
@@ -643,6 +652,8 @@ REFERENCE_FIELDS: tuple[SummaryField, ...] = (
 )  # fmt: skip
 """Eq. (18) against the values a scenario gives; the workbook's formulas compute the
 differences, the references are values."""
+
+FIGURE_BY_NAME: dict[str, SummaryField] = {f.name: f for f in (*SUMMARY_FIELDS, *REFERENCE_FIELDS)}
 
 SUM_COLUMNS: tuple[str, ...] = tuple(
     dict.fromkeys(

@@ -12,6 +12,7 @@ study runners (:mod:`roadload.studies`).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from dataclasses import field as dc_field
 from typing import Any, ClassVar
@@ -145,6 +146,26 @@ class SolveTarget:
         return {"vehicle": self.vehicle, "figure": self.figure, "value": self.value}
 
 
+@dataclass(frozen=True)
+class GridBracket:
+    """Where the solution falls on the study's grid (its ``step``): the two grid values
+    around it and the figure at each, as a study that steps the field would see it."""
+
+    step: float
+    """The grid's step, in the field's unit."""
+    below: float
+    """The largest grid value below the solution (the field's unit)."""
+    below_figure: float
+    """The figure at ``below`` (the figure's unit)."""
+    above: float
+    """The smallest grid value above the solution."""
+    above_figure: float
+    """The figure at ``above``."""
+
+    def to_json(self) -> dict[str, float]:
+        return dataclasses.asdict(self)
+
+
 @dataclass(frozen=True, kw_only=True)
 class SolveResult(StudyResult):
     """The inverse problem (Section 6): the field's value at which a figure meets a target."""
@@ -179,11 +200,16 @@ class SolveResult(StudyResult):
     """Solution - published value, in the field's unit (None without a published value)."""
     difference_pct: float | None = None
     """Eq. (18) of the solution against the published value, in %; None without one or for 0."""
+    condition: str = ""
+    """The condition solved, as a sentence ("the mild-hybrid consumption of ... equals ...")."""
+    grid: GridBracket | None = None
+    """The grid values around the solution, when the study names a step; else None."""
 
     def to_json(self) -> dict[str, Any]:
         out = {
             "id": self.id,
             "kind": self.kind,
+            "condition": self.condition,
             "field": self.field,
             "column": self.column,
             "vehicle": self.vehicle,
@@ -200,6 +226,8 @@ class SolveResult(StudyResult):
             out["published_source"] = self.published_source
             out["difference"] = self.difference
             out["difference_pct"] = self.difference_pct
+        if self.grid is not None:
+            out["grid"] = self.grid.to_json()
         return out
 
 

@@ -7,10 +7,13 @@ import pandas as pd
 from pydantic import ValidationError
 
 from .. import equations as eq
+from ..columns import FIGURE_BY_NAME
 from ..engine import interval_table
+from ..models import PARAMETER_BY_NAME
+from ..parameters import resolve_vehicle
 from ..scenario import Scenario
 from ..schema import SolveStudy, pydantic_problems
-from ..study_results import SolveResult, SolveTarget
+from ..study_results import GridBracket, SolveResult, SolveTarget
 from ..summary import totals
 from ..units import split_unit
 from .common import (
@@ -154,6 +157,48 @@ def _table(scenario, index, study: SolveStudy, vehicle, cycle, field, parameter,
     )
 
 
+def _grid(study: SolveStudy, table: pd.DataFrame, column: str, solution: float):
+    """The grid values on each side of the solution, when the study names a step."""
+    if study.step is None:
+        return None
+    grid = table[~table["is_solution"]]
+    below, above = grid[grid[column] < solution], grid[grid[column] > solution]
+    if below.empty or above.empty:
+        return None
+    lo, hi = below.iloc[-1], above.iloc[0]
+    return GridBracket(
+        float(study.step),
+        float(lo[column]),
+        float(lo[study.figure]),
+        float(hi[column]),
+        float(hi[study.figure]),
+    )
+
+
+def _amount(value: float, unit: str) -> str:
+    text = f"{value:.2f}" if abs(value) >= 1 else f"{value:.4g}"
+    return f"{text} {unit}".strip()
+
+
+def _condition(scenario, study: SolveStudy, vehicle, parameter: str, target: SolveTarget) -> str:
+    """The condition solved, as a sentence."""
+    figure = FIGURE_BY_NAME[study.figure]
+    if target.vehicle is None:
+        return f"the {figure.phrase} of {vehicle.name} equals {_amount(target.value, figure.unit)}"
+    other = FIGURE_BY_NAME[target.figure]
+    value = _amount(target.value, other.unit)
+    if target.vehicle == vehicle.id:
+        p = PARAMETER_BY_NAME.get(parameter)
+        given = resolve_vehicle(vehicle).parameters.get(parameter)
+        if p is not None and given is not None:
+            unit = "" if p.unit == "-" else f" {p.unit}"
+            at = f"at the scenario's {p.label.lower()} of {given:g}{unit}"
+            return f"the {figure.phrase} equals the {other.phrase} {at}: {value}"
+        return f"the {figure.phrase} equals the {other.phrase} of the vehicle as given: {value}"
+    name = next(v.name for v in scenario.vehicles if v.id == target.vehicle)
+    return f"the {figure.phrase} of {vehicle.name} equals the {other.phrase} of {name}: {value}"
+
+
 def _published(study: SolveStudy, solution: float) -> dict:
     """The published value and how the solution differs from it, or {} without one."""
     if study.published_value is None:
@@ -200,6 +245,8 @@ def run_solve(scenario: Scenario, index: int, study: SolveStudy) -> SolveResult:
         solution=float(solution),
         figures_at_solution=at_solution,
         target_vehicle_figures=target_vehicle_figures,
+        condition=_condition(scenario, study, vehicle, parameter, target),
+        grid=_grid(study, table, column, solution),
         **_published(study, solution),
     )
 
