@@ -29,7 +29,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("scenario",),
     # the method
     ("parameters",),
-    ("summary",),
+    ("summary", "comparison"),
     ("engine",),
     ("study_results",),
     ("studies",),

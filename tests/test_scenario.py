@@ -91,7 +91,7 @@ def vehicle_with(old: str, new: str) -> str:
         (
             scenario_yaml() + "\nvehicels: []\n",
             "s.yaml: vehicels: unknown key: did you mean 'vehicles'? allowed keys are scenario, "
-            "title, description, cycles, constants, vehicles, references, studies",
+            "title, description, cycles, constants, vehicles, references, baseline, studies",
         ),
         (
             scenario_yaml(vehicles="\n  - {id: a, inherits: zz}"),

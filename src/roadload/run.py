@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
+from .comparison import Variants, compare_variants
 from .cycles import CycleFacts, canonical_name
 from .engine import frame, interval_arrays
 from .errors import UnknownResultError
@@ -48,6 +49,8 @@ class ScenarioResult:
     """What the engine read of each vehicle (parameters and models), by id, in file order."""
     constants: dict[str, float] = field(default_factory=dict)
     """The constants the engine used (g, air density), by parameter name."""
+    variants: Variants | None = None
+    """Every vehicle against the scenario's baseline, when it has several vehicles."""
 
     @property
     def errors(self) -> list[str]:
@@ -120,4 +123,5 @@ def run_scenario(scenario: Scenario) -> ScenarioResult:
         scenario.warnings,
         vehicles,
         constants,
+        compare_variants(summary, vehicles, scenario.baseline),
     )

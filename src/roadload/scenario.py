@@ -81,6 +81,8 @@ class Scenario:
             "cycles": tuple(cycles),
             "constants": spec.constants,
             "references": tuple(spec.references),
+            # the vehicle the others are compared with
+            "baseline": spec.baseline or spec.vehicles[0].id,
             "path": path,
             # the scenario as YAML text (a mapping's YAML dump): the PDF attaches it
             "text": text,
@@ -421,6 +423,11 @@ def parse_scenario(
     loaded = _tell_apart(list(spec.cycles), loaded, base)
     names = [c.name for c in loaded]
     problems = _cycle_name_problems(spec, loaded) + _reference_problems(spec, names)
+    vids = [v.id for v in spec.vehicles]
+    if spec.baseline is not None and spec.baseline not in vids:
+        problems.append(
+            ("baseline", f"unknown vehicle {spec.baseline!r}; vehicles: {', '.join(vids)}")
+        )
     if problems:
         raise ScenarioError(path, problems)
     studies, failures = _validate_studies(spec.studies, path)

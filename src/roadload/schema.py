@@ -530,6 +530,8 @@ class ScenarioFile(_Strict):
     constants: Constants = Constants()
     vehicles: Annotated[list[Vehicle], Field(min_length=1)]
     references: list[Reference] = []
+    baseline: Id | None = None
+    """The vehicle the others are compared with (default: the first listed)."""
     studies: list[Any] = []
     """Validated one by one (see :func:`parse_scenario`)."""
 
