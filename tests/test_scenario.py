@@ -416,3 +416,14 @@ def test_ids_that_a_spreadsheet_would_run_as_formulas_are_refused(tmp_path, writ
     )
     named = write("n.yaml", scenario_yaml(cycles="[{file: '=1+1.csv', name: sum}]"))
     assert roadload.load_scenario(named).cycles[0].name == "sum"
+
+
+def test_a_user_cycle_without_a_title_is_titled_by_where_it_comes_from(write):
+    write("trip.csv", "time_s,speed_kmh\n0,0\n10,36\n20,0\n")
+    path = write(
+        "s.yaml",
+        scenario_yaml(cycles="[trip.csv, {file: trip.csv, name: again}, "
+        "{name: bp, breakpoints: [[0, 0], [10, 20], [20, 0]]}]"),
+    )  # fmt: skip
+    titles = [c.title for c in roadload.load_scenario(path).cycles]
+    assert titles == ["User cycle from trip.csv"] * 2 + ["User cycle of 3 breakpoints"]

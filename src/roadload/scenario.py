@@ -221,6 +221,11 @@ CYCLE_FILE_SUFFIXES = (".csv", ".xlsx", ".xlsm", ".xls")
 """Names a cycle entry reads as a file (the reader refuses .xlsm and .xls with a hint)."""
 
 
+def user_cycle_title(file_name: str, sheet: str | None = None) -> str:
+    """The title of a user cycle that the scenario gives none: where it is read from."""
+    return f"User cycle from {file_name}" + (f", sheet {sheet}" if sheet else "")
+
+
 def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
     where = f"cycles[{index}]"
     try:
@@ -230,7 +235,11 @@ def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
             candidate = (base / entry) if not Path(entry).is_absolute() else Path(entry)
             if candidate.suffix.lower() in CYCLE_FILE_SUFFIXES:
                 # the reader says if it is missing
-                return cyc.read_cycle_file(candidate, show_content=is_inside(candidate, base))
+                return cyc.read_cycle_file(
+                    candidate,
+                    show_content=is_inside(candidate, base),
+                    title=user_cycle_title(candidate.name),
+                )
             close = difflib.get_close_matches(
                 entry.lower(), cyc.builtin_names() + list(cyc.aliases()), n=1
             )
@@ -248,7 +257,13 @@ def _load_cycle(entry, index: int, base: Path, path: Path | None) -> cyc.Cycle:
                 ],
             )
         phases = [cyc.Phase(p.name, p.start_s, p.end_s) for p in entry.phases]
-        meta = {"title": entry.title} if entry.title else {}
+        if entry.title:
+            title = entry.title
+        elif entry.file:
+            title = user_cycle_title(Path(entry.file).name, entry.sheet)
+        else:
+            title = f"User cycle of {len(entry.breakpoints)} breakpoints"
+        meta = {"title": title}
         max_samples = entry.max_samples or cyc.DEFAULT_MAX_SAMPLES
         if isinstance(entry.breakpoints, list):
             ts = [b[0] for b in entry.breakpoints]
