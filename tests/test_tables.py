@@ -35,7 +35,7 @@ def test_summary_json_keeps_facts_warnings_failures_and_stale_files(tmp_path):
     assert list(doc) == ORIGINAL_KEYS + ADDED_KEYS
     facts = result.cycle_facts["jump"]
     assert doc["cycles"]["jump"] == {
-        "title": "jump",
+        "title": "User cycle of 4 breakpoints",
         "regulation": "",
         "source": "",
         "builtin": False,

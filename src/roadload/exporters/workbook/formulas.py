@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from xlsxwriter.utility import xl_col_to_name
 
-from ...columns import COLUMNS, computation
+from ...columns import COLUMNS, REFERENCE_FIELDS, SUMMARY_FIELDS, computation
 from ...errors import ExportError
 from ...models import CONSTANT_PARAMETERS
 from ...resolved import VehicleInputs
@@ -22,38 +22,19 @@ from ...resolved import VehicleInputs
 TEMPLATE_FIELD = re.compile(r"\{([^{}]*)\}")
 """A ``{field}`` of a formula template."""
 
-# Summary figures as formulas. ``{sum:col}`` is SUM over the rows of the
-# vehicle x cycle sheet that the row totals (the whole cycle or one phase),
-# ``{max:col}`` the MAX over them, ``{field}`` the cell of another figure in
-# the same row. They mirror :func:`roadload.summary.totals` and
-# :func:`roadload.summary.reference_figures`.
 SUMMARY_FORMULAS: dict[str, str] = {
-    "duration_s": "SUM({sum:dt_s})",
-    "distance_km": "SUM({sum:dist_m})/1000",
-    "work_rolling_mj": "SUM({sum:work_rolling_j})/1000000",
-    "work_aero_mj": "SUM({sum:work_aero_j})/1000000",
-    "work_grade_mj": "SUM({sum:work_grade_j})/1000000",
-    "work_inertia_mj": "SUM({sum:work_inertia_j})/1000000",
-    "traction_work_mj": "SUM({sum:traction_work_j})/1000000",
-    "recoverable_work_mj": "SUM({sum:recoverable_work_j})/1000000",
-    "fuel_l": "SUM({sum:fuel_l})",
-    "fuel_saved_l": "SUM({sum:fuel_saved_l})",
-    "hybrid_fuel_l": "{fuel_l}-{fuel_saved_l}",
-    "fuel_l_100km": "IF({distance_km}>0,{fuel_l}*100/{distance_km},NA())",
-    "hybrid_fuel_l_100km": "IF({distance_km}>0,{hybrid_fuel_l}*100/{distance_km},NA())",
-    "fuel_saving_pct": "IF({fuel_l}>0,{fuel_saved_l}/{fuel_l}*100,NA())",
-    "max_force_wheel_n": "MAX({max:force_wheel_n})",
-    # Eq. (18), only where the scenario gives the reference value
-    "diff_pct": "({reference_fuel_l_100km}-{fuel_l_100km})/{reference_fuel_l_100km}*100",
-    "hybrid_diff_pct": "({reference_hybrid_fuel_l_100km}-{hybrid_fuel_l_100km})"
-    "/{reference_hybrid_fuel_l_100km}*100",
+    f.name: f.formula for f in (*SUMMARY_FIELDS, *REFERENCE_FIELDS) if f.formula is not None
 }
-"""Formula template of every computed summary figure."""
-REFERENCE_INPUTS = {
-    "reference_fuel_l_100km": "fuel_l_100km",
-    "reference_hybrid_fuel_l_100km": "hybrid_fuel_l_100km",
-}
-"""Reference figures given by the scenario (values), by the Reference attribute."""
+"""Formula template of every computed summary figure, from the fields' own
+(:data:`roadload.columns.SUMMARY_FIELDS`): ``{sum:col}`` is SUM over the rows of
+the vehicle x cycle sheet that the row totals, ``{max:col}`` their MAX,
+``{field}`` the cell of another figure in the same row."""
+REFERENCE_INPUTS: frozenset[str] = frozenset(
+    f.name for f in REFERENCE_FIELDS if f.formula is None and f.unit
+)
+"""Figures the scenario gives (written as values): reference and published values."""
+TEXT_FIELDS: frozenset[str] = frozenset(f.name for f in REFERENCE_FIELDS if not f.unit)
+"""Figures that are text (where a reference comes from)."""
 EMPTY_RANGE = {"sum": "0", "max": "NA()"}
 """What ``{sum:...}`` and ``{max:...}`` become for a phase without samples."""
 

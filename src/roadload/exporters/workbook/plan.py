@@ -9,7 +9,13 @@ import numpy as np
 from ...columns import REFERENCE_FIELDS, SUMMARY_FIELDS
 from ...errors import ExportError
 from ...run import ScenarioResult
-from .formulas import REFERENCE_INPUTS, SUMMARY_FORMULAS, CompiledColumn, compile_columns
+from .formulas import (
+    REFERENCE_INPUTS,
+    SUMMARY_FORMULAS,
+    TEXT_FIELDS,
+    CompiledColumn,
+    compile_columns,
+)
 from .layout import defined_names, sheet_names
 
 PhaseRows = tuple[str, float, float, int | None, int | None]
@@ -75,7 +81,7 @@ def plan_sheets(result: ScenarioResult) -> tuple[dict[str, dict[str, str]], list
         for f in (*SUMMARY_FIELDS, *REFERENCE_FIELDS)
         if f.name not in SUMMARY_FORMULAS
         and f.name not in REFERENCE_INPUTS
-        and f.name != "reference_source"
+        and f.name not in TEXT_FIELDS
     ]
     if missing:
         raise ExportError(f"summary field(s) {', '.join(missing)} have no workbook formula")

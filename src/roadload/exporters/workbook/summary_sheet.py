@@ -10,7 +10,7 @@ from ...columns import COLUMNS, REFERENCE_FIELDS, SUMMARY_FIELDS
 from ...errors import ExportError
 from ...run import ScenarioResult
 from .formats import Formats, cached, print_setup, write_strings
-from .formulas import EMPTY_RANGE, REFERENCE_INPUTS, SUMMARY_FORMULAS, TEMPLATE_FIELD
+from .formulas import EMPTY_RANGE, REFERENCE_INPUTS, SUMMARY_FORMULAS, TEMPLATE_FIELD, TEXT_FIELDS
 from .layout import DATA_FIRST_ROW, quote_sheet
 from .plan import DataSheet
 
@@ -24,11 +24,6 @@ SUMMARY_NUMBER_FORMATS = {
     "N": "0.0",
 }
 """Number format of a summary figure by its unit."""
-REFERENCE_OF = {
-    "diff_pct": "reference_fuel_l_100km",
-    "hybrid_diff_pct": "reference_hybrid_fuel_l_100km",
-}
-"""The reference figure a difference needs: without it the cell stays empty."""
 COLUMN_INDEX = {c.name: i for i, c in enumerate(COLUMNS)}
 
 
@@ -79,18 +74,16 @@ def _write_figures(ws, f: Formats, row: int, fields, cols, plan, rows, figures) 
     for fl in fields:
         col = cols[fl.name]
         value = figures.get(fl.name)
-        if fl.name == "reference_source":
+        if fl.name in TEXT_FIELDS:
             ws.write_string(row, col, str(value or ""))
             continue
         if fl.name in REFERENCE_INPUTS:
             if value is not None and math.isfinite(value):
                 ws.write_number(row, col, float(value), f.input)
             continue
-        reference_of = REFERENCE_OF.get(fl.name)
-        if reference_of is not None:
-            ref = figures.get(reference_of)
-            if ref is None or not math.isfinite(ref):
-                continue
+        given = [figures.get(a) for a in fl.args if a in REFERENCE_INPUTS]
+        if any(v is None or not math.isfinite(v) for v in given):
+            continue  # a difference from a value the scenario does not give: left empty
         formula = summary_formula(fl.name, plan.sheet, rows, cells)
         fmt = f.number(SUMMARY_NUMBER_FORMATS.get(fl.unit, "0.0000"))
         ws.write_formula(row, col, formula, fmt, cached(float(value), "#N/A"))
