@@ -26,8 +26,9 @@ import roadload
 from _problem_scenario import ONLY_FAILING, STALE, problem_result
 from conftest import scenario_yaml
 from roadload.exporters import pdf as pdf_exporter
+from roadload.exporters.pdf import studies as pdf_studies
 from roadload.report import report_context, write_report
-from roadload.study_results import OtherResult, StudyResult
+from roadload.study_results import RESULT_TYPES, OtherResult
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "scenarios" / "paper_table1.yaml"
@@ -120,19 +121,6 @@ def _reference_csv() -> str:
     return "time_s,force_wheel_n\n" + "\n".join(f"{a:g},{300 + 2 * a:g}" for a in t) + "\n"
 
 
-def _odd_study() -> StudyResult:
-    """A study of a kind the report does not know: shown generically."""
-    masses = np.array([1200.0, 1400.0, 1600.0, 1800.0])
-    table = pd.DataFrame(
-        {
-            "mass_kg": masses,
-            "fuel_l_100km": 4.0 + masses / 1000,
-            "hybrid_fuel_l_100km": 3.5 + masses / 1000,
-        }
-    )
-    return OtherResult("odd", "future", "Odd study", table, details={"note": "made up"})
-
-
 @pytest.fixture(scope="module")
 def synthetic(tmp_path_factory):
     """A scenario with a user cycle file, hostile names and three studies, built here."""
@@ -144,7 +132,6 @@ def synthetic(tmp_path_factory):
     path.write_text(SYNTHETIC_YAML)
     result = roadload.run_scenario(roadload.load_scenario(path))
     assert result.errors == []
-    result.studies.append(_odd_study())
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("SOURCE_DATE_EPOCH", str(EPOCH))
         context = report_context(result)
@@ -359,8 +346,13 @@ def test_studies_are_shown_with_tables_figures_and_the_solution(synthetic):
     assert "under each model (as the paper's Figures 15-16)" in text
     assert "Reference comparison study: differences, backward-facing minus reference" in text
     assert "Source forward <model>" in text  # escaped, shown literally
-    # a kind the report does not know: its rows and a figure, generically
-    assert "Odd study: the study's rows" in text and "Odd study: consumption against" in text
+
+
+def test_every_study_result_type_has_a_builder_and_no_other_does():
+    assert set(pdf_studies.BUILDERS) == set(RESULT_TYPES.values())
+    odd = OtherResult("odd", "future", "Odd study", pd.DataFrame({"x": [1.0]}))
+    with pytest.raises(TypeError, match="no section for a OtherResult"):
+        pdf_studies.study_section(odd)
 
 
 def test_only_the_equations_that_apply_are_shown(synthetic, paper):
@@ -489,9 +481,9 @@ def test_a_scenario_whose_only_studies_failed_has_a_studies_section():
     assert result.studies == [] and len(result.failed_studies) == 1
     context = {**report_context(result), "build_time": BUILT}
     ctx, _ = pdf_exporter.document(result, context)
-    assert [s["title"] for s in ctx["studies"]] == ["Broken sweep (could not run)"]
-    assert ctx["studies"][0]["failed"] and "unknown field 'x'" in ctx["studies"][0]["reason"]
-    studies = next(s for s in ctx["sections"] if s.title == "Studies")
+    assert [s.heading.title for s in ctx.studies.studies] == ["Broken sweep (could not run)"]
+    assert ctx.studies.studies[0].failed and "unknown field 'x'" in ctx.studies.studies[0].reason
+    studies = next(s for s in ctx.contents if s.title == "Studies")
     assert [c.title for c in studies.children] == ["Broken sweep (could not run)"]
     html = pdf_exporter.render_html(ctx)
     assert "This scenario defines no studies" not in html

@@ -41,7 +41,6 @@ import functools
 import gc
 import io
 import re
-import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 
@@ -52,10 +51,10 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.mathtext import MathTextParser  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.transforms import blended_transform_factory  # noqa: E402
 
 from ..columns import BY_NAME  # noqa: E402
+from .svg import compact_svg  # noqa: E402
 
 TEXT_WIDTH_IN = 170 / 25.4
 """Width of every figure [in]: the A4 text width (210 mm - 2 x 20 mm margins)."""
@@ -113,7 +112,7 @@ _GREEK_TEX = {
     "xi": r"\xi",
     "sum": r"\Sigma",
 }
-_GREEK_HTML = {
+GREEK_HTML = {
     "alpha": "\u03b1",
     "gamma": "\u03b3",
     "eta": "\u03b7",
@@ -122,7 +121,7 @@ _GREEK_HTML = {
     "xi": "\u03be",
     "sum": "\u03a3",
 }
-_DELTA = {"dd": "d", "dt": "t"}
+DELTA = {"dd": "d", "dt": "t"}
 """Registry symbols that are a difference over the interval (Delta d, Delta t)."""
 _TOKEN = re.compile(r"([A-Za-z]+)(?:_([A-Za-z0-9,]+))?(\+)?")
 _POWER = re.compile(r"(?<=[A-Za-z)])([23])(?![0-9])")
@@ -158,8 +157,8 @@ def symbol_tex(symbol: str) -> str:
             continue
         if base in _GREEK_TEX:
             tex = _GREEK_TEX[base]
-        elif base in _DELTA:
-            tex = r"\Delta " + _DELTA[base]
+        elif base in DELTA:
+            tex = r"\Delta " + DELTA[base]
         elif len(base) == 1:
             tex = base
         else:
@@ -289,80 +288,15 @@ def decimate(
     return x[keep], y[keep]
 
 
-def _trace(ax, x, y, span: tuple[float, float] | None = None, **kwargs):
+def trace(ax, x, y, span: tuple[float, float] | None = None, **kwargs):
     """``ax.plot`` of a trace, min-max decimated (:func:`decimate`) to the page's columns."""
     return ax.plot(*decimate(x, y, span=span), **kwargs)
-
-
-# -- SVG for WeasyPrint --------------------------------------------------------
-
-_SVG_NS = "http://www.w3.org/2000/svg"
-_XLINK_NS = "http://www.w3.org/1999/xlink"
-_REFERENCE = re.compile(r"url\(#([^)]+)\)")
-_NO_ROTATION = re.compile(r"^rotate\(-?0(?: [-0-9.e]+ [-0-9.e]+)?\)$")
-
-
-def _plain_names(root: ET.Element) -> None:
-    """Write the SVG and xlink names as matplotlib does (``<path>``, ``xlink:href``).
-
-    ElementTree would invent prefixes from its process-wide registry, which
-    any library may change: the bytes must not depend on what ran before.
-    """
-    prefix = {_SVG_NS: "", _XLINK_NS: "xlink:"}
-    for el in root.iter():
-        el.tag = el.tag.removeprefix(f"{{{_SVG_NS}}}")
-        for key in [k for k in el.attrib if k.startswith("{")]:
-            ns, _, local = key[1:].partition("}")
-            el.attrib[prefix[ns] + local] = el.attrib.pop(key)
-    root.set("xmlns", _SVG_NS)
-    root.set("xmlns:xlink", _XLINK_NS)
-
-
-def compact_svg(svg: str) -> str:
-    """matplotlib's SVG less what paints nothing: the same picture in fewer nodes.
-
-    WeasyPrint walks, styles and paints an SVG node by node, so every node
-    costs time, painted or not. Left out: the ``<metadata>``; the ``<g>``
-    wrappers with no attribute but an ``id`` that nothing refers to (one
-    around every artist), whose children move up in their place and order;
-    the whitespace between the glyphs of a ``<text>`` whose glyphs each
-    have their own x (matplotlib's indentation, for mathtext); and
-    ``rotate(0)`` transforms. Everything else, text included, is kept as it is.
-    """
-    root = ET.fromstring(svg)
-    for metadata in root.findall(f"{{{_SVG_NS}}}metadata"):
-        root.remove(metadata)
-    _plain_names(root)
-    referenced = set(_REFERENCE.findall(svg))
-    referenced |= {el.get("xlink:href", "")[1:] for el in root.iter("use")}
-
-    def flatten(parent: ET.Element) -> None:
-        children = []
-        for child in parent:
-            flatten(child)
-            if child.tag == "g" and set(child.attrib) <= {"id"}:
-                if child.get("id") not in referenced:
-                    children.extend(child)
-                    continue
-            children.append(child)
-        parent[:] = children
-
-    flatten(root)
-    for text in root.iter("text"):
-        glyphs = list(text)
-        if glyphs and all(g.tag == "tspan" and "x" in g.attrib for g in glyphs):
-            text.text = None
-            for g in glyphs:
-                g.tail = None
-        if _NO_ROTATION.match(text.get("transform", "")):
-            del text.attrib["transform"]
-    return ET.tostring(root, encoding="unicode")
 
 
 # -- drawing helpers -----------------------------------------------------------
 
 
-def _svg(fig: Figure) -> str:
+def to_svg(fig: Figure) -> str:
     # the white figure and axes backgrounds paint nothing on the white page
     fig.patch.set_visible(False)
     for ax in fig.axes:
@@ -372,11 +306,11 @@ def _svg(fig: Figure) -> str:
     return compact_svg(buf.getvalue())
 
 
-def _figure(height_in: float, **kwargs) -> Figure:
+def new_figure(height_in: float, **kwargs) -> Figure:
     return Figure(figsize=(TEXT_WIDTH_IN, height_in), layout="constrained", **kwargs)
 
 
-def _phases(axes: Sequence, phases: Sequence[tuple[str, float, float]], label: bool = True):
+def shade_phases(axes: Sequence, phases: Sequence[tuple[str, float, float]], label: bool = True):
     """Shade every other phase of a cycle and name the phases at the top of the first axes."""
     if len(phases) < 2:
         return
@@ -400,9 +334,30 @@ def _phases(axes: Sequence, phases: Sequence[tuple[str, float, float]], label: b
             )
 
 
-def _time_axis(ax, t: np.ndarray):
+def time_axis(ax, t: np.ndarray):
     ax.set_xlim(float(t[0]), float(t[-1]))
     ax.set_xlabel(axis_label("time_s", "Time"))
+
+
+DRAWS: dict[str, tuple[str, ...]] = {
+    "speed_accel": ("time_s", "speed_kmh", "accel_m_s2"),
+    "speed_distance": ("time_s", "speed_kmh", "distance_km"),
+    "work_loads": ("time_s", "work_inertia_j", "work_rolling_j", "work_aero_j", "work_grade_j"),
+    "work_split": ("time_s", "traction_work_j", "recoverable_work_j"),
+    "work_cumulative": (
+        "time_s",
+        "traction_work_cum_j",
+        "recoverable_work_cum_j",
+        "work_rolling_cum_j",
+        "work_aero_cum_j",
+        "work_inertia_cum_j",
+        "work_grade_cum_j",
+    ),
+    "wheel_force": ("time_s", "force_wheel_n"),
+    "fuel_cumulative": ("time_s", "distance_km", "fuel_cum_l", "hybrid_fuel_cum_l"),
+}
+"""The columns of the per-interval table (:data:`roadload.columns.BY_NAME`) each time
+trace draws: its job's data holds these (and the cycle's phases), no other column."""
 
 
 # -- the figures ---------------------------------------------------------------
@@ -411,56 +366,56 @@ def _time_axis(ax, t: np.ndarray):
 def speed_accel(d: dict) -> str:
     """Figure 2: speed and acceleration vs time (two panels, one time axis)."""
     with matplotlib.rc_context(RC):
-        fig = _figure(3.2)
+        fig = new_figure(3.2)
         ax1, ax2 = fig.subplots(2, 1, sharex=True)
         t = d["time_s"]
-        _trace(ax1, t, d["speed_kmh"], color=COLORS["speed"])
+        trace(ax1, t, d["speed_kmh"], color=COLORS["speed"])
         ax1.set_ylabel(axis_label("speed_kmh", "Speed"))
         ax1.set_ylim(bottom=0)
-        _trace(ax2, t, d["accel_m_s2"], color=COLORS["accel"], lw=0.6)
+        trace(ax2, t, d["accel_m_s2"], color=COLORS["accel"], lw=0.6)
         ax2.axhline(0, color="#888888", lw=0.5)
         ax2.set_ylabel(axis_label("accel_m_s2", "Acceleration"))
-        _phases((ax1, ax2), d["phases"])
-        _time_axis(ax2, t)
-        return _svg(fig)
+        shade_phases((ax1, ax2), d["phases"])
+        time_axis(ax2, t)
+        return to_svg(fig)
 
 
 def speed_distance(d: dict) -> str:
     """Figure 3: speed and distance travelled vs time (distance on the right axis)."""
     with matplotlib.rc_context(RC):
-        fig = _figure(2.4)
+        fig = new_figure(2.4)
         ax1 = fig.subplots()
         t = d["time_s"]
-        (l1,) = _trace(ax1, t, d["speed_kmh"], color=COLORS["speed"], label="speed")
+        (l1,) = trace(ax1, t, d["speed_kmh"], color=COLORS["speed"], label="speed")
         ax1.set_ylabel(axis_label("speed_kmh", "Speed"), color=COLORS["speed"])
         ax1.set_ylim(bottom=0)
         ax2 = ax1.twinx()
         ax2.spines["right"].set_visible(True)
         ax2.grid(False)
-        (l2,) = _trace(ax2, t, d["distance_km"], color=COLORS["distance"], lw=1.4, label="distance")
+        (l2,) = trace(ax2, t, d["distance_km"], color=COLORS["distance"], lw=1.4, label="distance")
         ax2.set_ylabel(axis_label("distance_km", "Distance"), color=COLORS["distance"])
         ax2.set_ylim(bottom=0)
         ax1.legend(handles=[l1, l2], loc="upper left")
-        _phases((ax1,), d["phases"])
-        _time_axis(ax1, t)
-        return _svg(fig)
+        shade_phases((ax1,), d["phases"])
+        time_axis(ax1, t)
+        return to_svg(fig)
 
 
 def work_loads(d: dict) -> str:
     """Figure 4: work of each road load per interval (inertia above, the others below)."""
     with matplotlib.rc_context(RC):
-        fig = _figure(3.4)
+        fig = new_figure(3.4)
         ax1, ax2 = fig.subplots(2, 1, sharex=True)
         t = d["time_s"]
         k = _SCALE["k"]
-        _trace(ax1, t, d["work_inertia_j"] * k, color=COLORS["inertia"], lw=0.6, label="inertia")
+        trace(ax1, t, d["work_inertia_j"] * k, color=COLORS["inertia"], lw=0.6, label="inertia")
         ax1.axhline(0, color="#888888", lw=0.5)
         ax1.set_ylabel(axis_label("work_inertia_j", "Inertia", "k"))
         ax1.legend(loc="upper right")
-        _trace(ax2, t, d["work_rolling_j"] * k, color=COLORS["rolling"], label="rolling resistance")
-        _trace(ax2, t, d["work_aero_j"] * k, color=COLORS["aero"], label="aerodynamic drag")
+        trace(ax2, t, d["work_rolling_j"] * k, color=COLORS["rolling"], label="rolling resistance")
+        trace(ax2, t, d["work_aero_j"] * k, color=COLORS["aero"], label="aerodynamic drag")
         if np.any(d["work_grade_j"] != 0):
-            _trace(ax2, t, d["work_grade_j"] * k, color=COLORS["grade"], label="grade")
+            trace(ax2, t, d["work_grade_j"] * k, color=COLORS["grade"], label="grade")
             ax2.set_ylabel(f"Work of the loads [k{unit_text(BY_NAME['work_aero_j'].unit)}]")
         else:
             ax2.set_ylabel(
@@ -468,15 +423,15 @@ def work_loads(d: dict) -> str:
                 f"[k{unit_text(BY_NAME['work_aero_j'].unit)}]"
             )
         ax2.legend(loc="upper left", ncols=3)
-        _phases((ax1, ax2), d["phases"])
-        _time_axis(ax2, t)
-        return _svg(fig)
+        shade_phases((ax1, ax2), d["phases"])
+        time_axis(ax2, t)
+        return to_svg(fig)
 
 
 def work_split(d: dict) -> str:
     """Figure 5: work the powertrain supplies vs work braking could recover, per interval."""
     with matplotlib.rc_context(RC):
-        fig = _figure(2.4)
+        fig = new_figure(2.4)
         ax = fig.subplots()
         t = d["time_s"]
         k = _SCALE["k"]
@@ -497,15 +452,15 @@ def work_split(d: dict) -> str:
         ax.set_ylim(bottom=0)
         ax.set_ylabel(f"Work per interval [k{unit_text(BY_NAME['traction_work_j'].unit)}]")
         ax.legend(loc="upper left")
-        _phases((ax,), d["phases"])
-        _time_axis(ax, t)
-        return _svg(fig)
+        shade_phases((ax,), d["phases"])
+        time_axis(ax, t)
+        return to_svg(fig)
 
 
 def work_cumulative(d: dict) -> str:
     """Figure 6: cumulative traction and recoverable work, with the road loads' shares."""
     with matplotlib.rc_context(RC):
-        fig = _figure(2.7)
+        fig = new_figure(2.7)
         ax = fig.subplots()
         t = d["time_s"]
         m = _SCALE["M"]
@@ -520,27 +475,27 @@ def work_cumulative(d: dict) -> str:
             series.append(("work_grade_cum_j", "grade", "grade", 0.9, "--"))
         for name, label, color, lw, ls in series:
             sym = symbol_tex(BY_NAME[name].symbol)
-            _trace(ax, t, d[name] * m, color=COLORS[color], lw=lw, ls=ls, label=f"{label} {sym}")
+            trace(ax, t, d[name] * m, color=COLORS[color], lw=lw, ls=ls, label=f"{label} {sym}")
         ax.axhline(0, color="#888888", lw=0.5)
         ax.set_ylabel(f"Cumulative work [M{unit_text(BY_NAME['traction_work_cum_j'].unit)}]")
         ax.legend(loc="upper left", ncols=2)
-        _phases((ax,), d["phases"])
-        _time_axis(ax, t)
-        return _svg(fig)
+        shade_phases((ax,), d["phases"])
+        time_axis(ax, t)
+        return to_svg(fig)
 
 
 def wheel_force(d: dict) -> str:
     """Figure 10 / A1-A4: the longitudinal wheel force over the cycle."""
     with matplotlib.rc_context(RC):
-        fig = _figure(d.get("height_in", 2.3))
+        fig = new_figure(d.get("height_in", 2.3))
         ax = fig.subplots()
         t = d["time_s"]
-        _trace(ax, t, d["force_wheel_n"], color=COLORS["force"], lw=0.6)
+        trace(ax, t, d["force_wheel_n"], color=COLORS["force"], lw=0.6)
         ax.axhline(0, color="#888888", lw=0.5)
         ax.set_ylabel(axis_label("force_wheel_n", "Wheel force"))
-        _phases((ax,), d["phases"])
-        _time_axis(ax, t)
-        return _svg(fig)
+        shade_phases((ax,), d["phases"])
+        time_axis(ax, t)
+        return to_svg(fig)
 
 
 def _fuel_marks(ax, d: dict, ends: list[int]):
@@ -588,7 +543,7 @@ def fuel_cumulative(d: dict) -> str:
         phases = d["phases"]
         t = d["time_s"]
         detail = len(phases) > 1
-        fig = _figure(d.get("height_in", 3.2))
+        fig = new_figure(d.get("height_in", 3.2))
         if detail:
             ax0, ax = fig.subplots(1, 2, width_ratios=(1, 2.6))
         else:
@@ -600,8 +555,8 @@ def fuel_cumulative(d: dict) -> str:
         panels = [(ax, None)] + ([(ax0, phases[0][1:])] if detail else [])
         for a, span in panels:
             kw = {"span": span, "lw": 1.3}
-            _trace(a, t, d["fuel_cum_l"], color=COLORS["conventional"], label=conv, **kw)
-            _trace(a, t, d["hybrid_fuel_cum_l"], color=COLORS["hybrid"], label=hyb, **kw)
+            trace(a, t, d["fuel_cum_l"], color=COLORS["conventional"], label=conv, **kw)
+            trace(a, t, d["hybrid_fuel_cum_l"], color=COLORS["hybrid"], label=hyb, **kw)
             a.set_ylabel(f"Cumulative fuel [{unit_text(BY_NAME['fuel_cum_l'].unit)}]")
             a.set_xlabel(axis_label("time_s", "Time"))
         top = max(float(d["fuel_cum_l"][-1]), 1e-9)  # a cycle that burns no fuel: 0 to ~0
@@ -610,7 +565,7 @@ def fuel_cumulative(d: dict) -> str:
         ax.set_ylim(bottom=min(0.0, float(d["hybrid_fuel_cum_l"].min())), top=top / 0.8)
         for _, _, end in phases[:-1]:
             ax.axvline(end, color="#999999", lw=0.6, ls="--")
-        _phases((ax,), phases)
+        shade_phases((ax,), phases)
         _fuel_marks(ax, d, ends)
         # below the axes: the values at the phase ends may be anywhere inside them
         fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncols=2)
@@ -621,146 +576,7 @@ def fuel_cumulative(d: dict) -> str:
             ax0.set_ylim(bottom=0, top=max(float(d["fuel_cum_l"][i]), 1e-9) / 0.75)
             ax0.set_title(f"detail: phase {mpl_text(phases[0][0])}", fontsize=7.5)
             _fuel_marks(ax0, d, [i])
-        return _svg(fig)
-
-
-def phase_bars(d: dict) -> str:
-    """Consumption per phase and over the whole cycle, one panel per cycle.
-
-    Bars are grouped by phase; each vehicle has a colour, the conventional
-    bar is solid and the mild hybrid's hatched beside it.
-    """
-    with matplotlib.rc_context(RC):
-        panels = d["panels"]
-        ncols = 1 if len(panels) == 1 else 2
-        nrows = (len(panels) + ncols - 1) // ncols
-        fig = _figure(1.65 * nrows + 0.4)
-        axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False).ravel())
-        vehicles = d["vehicles"]
-        nv = len(vehicles)
-        width = 0.8 / (2 * nv)
-        unit = unit_text("L/100 km")
-        for ax, panel in zip(axes, panels, strict=False):
-            groups = panel["groups"]
-            x = np.arange(len(groups))
-            for k in range(nv):
-                conv = np.asarray(panel["conventional"][k], dtype=float)
-                hyb = np.asarray(panel["hybrid"][k], dtype=float)
-                off = (2 * k - nv) * width + width / 2
-                color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
-                ax.bar(x + off, conv, width, color=color, lw=0)
-                ax.bar(
-                    x + off + width,
-                    hyb,
-                    width,
-                    color="white",
-                    edgecolor=color,
-                    hatch="/////",
-                    lw=0.6,
-                )
-            ax.set_xticks(x, [mpl_text(g).replace(" ", "\n") for g in groups], fontsize=6.5)
-            ax.set_title(mpl_text(panel["title"]), loc="left")
-            ax.set_ylabel(f"Consumption [{unit}]")
-            ax.grid(axis="x", visible=False)
-        for ax in axes[len(panels) :]:
-            ax.set_visible(False)
-        handles = [
-            Patch(color=VEHICLE_COLORS[k % len(VEHICLE_COLORS)], label=v)
-            for k, v in enumerate(mpl_text(v) for v in vehicles)
-        ]
-        handles += [
-            Patch(facecolor="#777777", label="conventional"),
-            Patch(facecolor="white", edgecolor="#777777", hatch="/////", label="mild hybrid"),
-        ]
-        fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 6))
-        return _svg(fig)
-
-
-def study_lines(d: dict) -> str:
-    """A study's consumption columns vs its first column, with the solution marked."""
-    with matplotlib.rc_context(RC):
-        fig = _figure(2.8)
-        ax = fig.subplots()
-        x = np.asarray(d["x"], dtype=float)
-        for name, label, color in (
-            ("fuel_l_100km", "conventional", COLORS["conventional"]),
-            ("hybrid_fuel_l_100km", "mild hybrid", COLORS["hybrid"]),
-        ):
-            if name in d["y"]:
-                ax.plot(x, d["y"][name], marker="o", ms=2.5, color=color, label=label)
-        for level in d.get("levels", []):
-            ax.axhline(level["value"], color="#777777", lw=0.7, ls=":")
-            ax.annotate(
-                mpl_text(level["label"]),
-                (float(x.min()), level["value"]),
-                xytext=(2, 2),
-                textcoords="offset points",
-                fontsize=6.5,
-                color="#555555",
-            )
-        solution = d.get("solution")
-        if solution is not None:
-            ax.axvline(solution, color="#d62728", lw=1.0, ls="--", label="solution")
-            ax.annotate(
-                f"{solution:g}",
-                (solution, 1.0),
-                xycoords=("data", "axes fraction"),
-                xytext=(3, -10),
-                textcoords="offset points",
-                color="#d62728",
-                fontsize=7,
-            )
-        ax.set_xlabel(mpl_text(d["xlabel"]))
-        ax.set_ylabel(f"Consumption [{unit_text('L/100 km')}]")
-        ax.legend(loc="best")
-        return _svg(fig)
-
-
-def study_sweep(d: dict) -> str:
-    """Consumption against a swept field, one pair of lines per vehicle and cycle."""
-    with matplotlib.rc_context(RC):
-        fig = _figure(2.8)
-        ax = fig.subplots()
-        for k, group in enumerate(d["groups"]):
-            color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
-            x = np.asarray(group["x"], dtype=float)
-            label = mpl_text(group["label"]) if len(d["groups"]) > 1 else ""
-            ax.plot(
-                x,
-                group["conventional"],
-                marker="o",
-                ms=2.5,
-                color=color,
-                label=(label + " conventional").strip(),
-            )
-            ax.plot(
-                x,
-                group["hybrid"],
-                marker="s",
-                ms=2.5,
-                ls="--",
-                color=color,
-                label=(label + " mild hybrid").strip(),
-            )
-        ax.set_xlabel(mpl_text(d["xlabel"]))
-        ax.set_ylabel(f"Consumption [{unit_text('L/100 km')}]")
-        ax.legend(loc="best", fontsize=6.5)
-        return _svg(fig)
-
-
-def study_series(d: dict) -> str:
-    """Signals over time, one line each (the paper's Figures 10 and 15-18)."""
-    with matplotlib.rc_context(RC):
-        fig = _figure(2.4)
-        ax = fig.subplots()
-        t = np.asarray(d["t"], dtype=float)
-        for k, line in enumerate(d["lines"]):
-            color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
-            _trace(ax, t, line["y"], lw=0.7, color=color, label=mpl_text(line["label"]))
-        _time_axis(ax, t)
-        ax.set_ylabel(mpl_text(d["ylabel"]))
-        ax.legend(loc="upper left", fontsize=6.5)
-        return _svg(fig)
+        return to_svg(fig)
 
 
 def equation(d: dict) -> str:
@@ -768,30 +584,35 @@ def equation(d: dict) -> str:
     return _equation_svg(d["tex"], d.get("size", 11))
 
 
-FIGURES: dict[str, Callable[[dict], str]] = {
-    f.__name__: f
-    for f in (
-        speed_accel,
-        speed_distance,
-        work_loads,
-        work_split,
-        work_cumulative,
-        wheel_force,
-        fuel_cumulative,
-        phase_bars,
-        study_lines,
-        study_sweep,
-        study_series,
-        equation,
-    )
-}
-"""Every figure function by name (what a job names)."""
+@functools.cache
+def figure_functions() -> dict[str, Callable[[dict], str]]:
+    """Every figure function by name (what a job names); the charts of summary
+    figures are in :mod:`roadload.exporters.figures_studies`."""
+    from . import figures_studies as charts
+
+    return {
+        f.__name__: f
+        for f in (
+            speed_accel,
+            speed_distance,
+            work_loads,
+            work_split,
+            work_cumulative,
+            wheel_force,
+            fuel_cumulative,
+            charts.phase_bars,
+            charts.study_lines,
+            charts.study_sweep,
+            charts.study_series,
+            equation,
+        )
+    }
 
 
 def draw(job: tuple[str, dict]) -> str:
     """Draw one job ``(figure name, data)`` to SVG text."""
     name, data = job
-    return FIGURES[name](data)
+    return figure_functions()[name](data)
 
 
 def draw_all(jobs: Sequence[tuple[str, dict]], workers: int = 1) -> list[str]:

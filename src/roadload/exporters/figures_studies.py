@@ -1,0 +1,172 @@
+"""The report's charts of summary figures: per-phase bars and the studies' figures.
+
+Drawn as :mod:`roadload.exporters.figures` draws the time traces (same style,
+same deterministic SVG); :func:`roadload.exporters.figures.draw` dispatches to
+them by name. Each declares the summary fields it draws in :data:`DRAWS`.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+import numpy as np
+from matplotlib.patches import Patch
+
+from .figures import (
+    COLORS,
+    RC,
+    VEHICLE_COLORS,
+    mpl_text,
+    new_figure,
+    time_axis,
+    to_svg,
+    trace,
+    unit_text,
+)
+
+DRAWS: dict[str, tuple[str, ...]] = {
+    "phase_bars": ("fuel_l_100km", "hybrid_fuel_l_100km"),
+    "study_lines": ("fuel_l_100km", "hybrid_fuel_l_100km"),
+    "study_sweep": ("fuel_l_100km", "hybrid_fuel_l_100km"),
+    "study_series": (),
+}
+"""Summary fields (:data:`roadload.columns.SUMMARY_FIELDS`) each chart draws; a study
+series draws the signals its job names."""
+
+
+def phase_bars(d: dict) -> str:
+    """Consumption per phase and over the whole cycle, one panel per cycle.
+
+    Bars are grouped by phase; each vehicle has a colour, the conventional
+    bar is solid and the mild hybrid's hatched beside it.
+    """
+    with matplotlib.rc_context(RC):
+        panels = d["panels"]
+        ncols = 1 if len(panels) == 1 else 2
+        nrows = (len(panels) + ncols - 1) // ncols
+        fig = new_figure(1.65 * nrows + 0.4)
+        axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False).ravel())
+        vehicles = d["vehicles"]
+        nv = len(vehicles)
+        width = 0.8 / (2 * nv)
+        unit = unit_text("L/100 km")
+        for ax, panel in zip(axes, panels, strict=False):
+            groups = panel["groups"]
+            x = np.arange(len(groups))
+            for k in range(nv):
+                conv = np.asarray(panel["conventional"][k], dtype=float)
+                hyb = np.asarray(panel["hybrid"][k], dtype=float)
+                off = (2 * k - nv) * width + width / 2
+                color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
+                ax.bar(x + off, conv, width, color=color, lw=0)
+                ax.bar(
+                    x + off + width,
+                    hyb,
+                    width,
+                    color="white",
+                    edgecolor=color,
+                    hatch="/////",
+                    lw=0.6,
+                )
+            ax.set_xticks(x, [mpl_text(g).replace(" ", "\n") for g in groups], fontsize=6.5)
+            ax.set_title(mpl_text(panel["title"]), loc="left")
+            ax.set_ylabel(f"Consumption [{unit}]")
+            ax.grid(axis="x", visible=False)
+        for ax in axes[len(panels) :]:
+            ax.set_visible(False)
+        handles = [
+            Patch(color=VEHICLE_COLORS[k % len(VEHICLE_COLORS)], label=v)
+            for k, v in enumerate(mpl_text(v) for v in vehicles)
+        ]
+        handles += [
+            Patch(facecolor="#777777", label="conventional"),
+            Patch(facecolor="white", edgecolor="#777777", hatch="/////", label="mild hybrid"),
+        ]
+        fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 6))
+        return to_svg(fig)
+
+
+def study_lines(d: dict) -> str:
+    """A study's consumption columns vs its first column, with the solution marked."""
+    with matplotlib.rc_context(RC):
+        fig = new_figure(2.8)
+        ax = fig.subplots()
+        x = np.asarray(d["x"], dtype=float)
+        for name, label, color in (
+            ("fuel_l_100km", "conventional", COLORS["conventional"]),
+            ("hybrid_fuel_l_100km", "mild hybrid", COLORS["hybrid"]),
+        ):
+            if name in d["y"]:
+                ax.plot(x, d["y"][name], marker="o", ms=2.5, color=color, label=label)
+        for level in d.get("levels", []):
+            ax.axhline(level["value"], color="#777777", lw=0.7, ls=":")
+            ax.annotate(
+                mpl_text(level["label"]),
+                (float(x.min()), level["value"]),
+                xytext=(2, 2),
+                textcoords="offset points",
+                fontsize=6.5,
+                color="#555555",
+            )
+        solution = d.get("solution")
+        if solution is not None:
+            ax.axvline(solution, color="#d62728", lw=1.0, ls="--", label="solution")
+            ax.annotate(
+                f"{solution:g}",
+                (solution, 1.0),
+                xycoords=("data", "axes fraction"),
+                xytext=(3, -10),
+                textcoords="offset points",
+                color="#d62728",
+                fontsize=7,
+            )
+        ax.set_xlabel(mpl_text(d["xlabel"]))
+        ax.set_ylabel(f"Consumption [{unit_text('L/100 km')}]")
+        ax.legend(loc="best")
+        return to_svg(fig)
+
+
+def study_sweep(d: dict) -> str:
+    """Consumption against a swept field, one pair of lines per vehicle and cycle."""
+    with matplotlib.rc_context(RC):
+        fig = new_figure(2.8)
+        ax = fig.subplots()
+        for k, group in enumerate(d["groups"]):
+            color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
+            x = np.asarray(group["x"], dtype=float)
+            label = mpl_text(group["label"]) if len(d["groups"]) > 1 else ""
+            ax.plot(
+                x,
+                group["conventional"],
+                marker="o",
+                ms=2.5,
+                color=color,
+                label=(label + " conventional").strip(),
+            )
+            ax.plot(
+                x,
+                group["hybrid"],
+                marker="s",
+                ms=2.5,
+                ls="--",
+                color=color,
+                label=(label + " mild hybrid").strip(),
+            )
+        ax.set_xlabel(mpl_text(d["xlabel"]))
+        ax.set_ylabel(f"Consumption [{unit_text('L/100 km')}]")
+        ax.legend(loc="best", fontsize=6.5)
+        return to_svg(fig)
+
+
+def study_series(d: dict) -> str:
+    """Signals over time, one line each (the paper's Figures 10 and 15-18)."""
+    with matplotlib.rc_context(RC):
+        fig = new_figure(2.4)
+        ax = fig.subplots()
+        t = np.asarray(d["t"], dtype=float)
+        for k, line in enumerate(d["lines"]):
+            color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
+            trace(ax, t, line["y"], lw=0.7, color=color, label=mpl_text(line["label"]))
+        time_axis(ax, t)
+        ax.set_ylabel(mpl_text(d["ylabel"]))
+        ax.legend(loc="upper left", fontsize=6.5)
+        return to_svg(fig)

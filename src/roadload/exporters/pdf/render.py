@@ -1,0 +1,149 @@
+"""From the context to the PDF: the embedded files, the templates, WeasyPrint.
+
+Each embedded file carries its role (:class:`Embedded`): the scenario file, a
+user cycle file, the reference series of a compare study, or a summary the run
+wrote. The role is found from what the scenario says each file is, not from
+the file's position in the list of inputs.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import io
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+import jinja2
+
+from ... import resources
+from ...naming import safe_name
+from ...run import ScenarioResult
+from ..tables import csv_text
+from .context import AttachmentInfo, Report
+
+PDF_VARIANT = "pdf/a-3b"
+
+SCENARIO_FILE = "scenario file"
+CYCLE_FILE = "user cycle file"
+REFERENCE_SERIES = "reference series"
+INPUT_FILE = "input file"
+
+
+@dataclass(frozen=True)
+class Embedded:
+    """A file the PDF carries, with what it is."""
+
+    name: str
+    """Its name in the PDF (as shown, relative to the scenario's folder)."""
+    data: bytes
+    role: str
+    """What it is: "scenario file", "user cycle file", "reference series of study x", ..."""
+    relationship: str
+    """PDF/A-3's AFRelationship: "Source" for an input, "Data" for a result."""
+
+    @property
+    def sha256(self) -> str:
+        return hashlib.sha256(self.data).hexdigest()
+
+    @property
+    def description(self) -> str:
+        """The attachment's description in the PDF: its role, and for an input its hash."""
+        if self.relationship == "Source":
+            return f"{self.role} (SHA-256 {self.sha256})"
+        return self.role
+
+    def info(self) -> AttachmentInfo:
+        """As the report lists it."""
+        return AttachmentInfo(self.name, self.role, len(self.data), self.sha256)
+
+
+def _key(path) -> Path:
+    return Path(path).resolve()
+
+
+def input_roles(result: ScenarioResult) -> dict[Path, str]:
+    """The role of every file the scenario reads, by resolved path."""
+    sc = result.scenario
+    roles: dict[Path, str] = {}
+    if sc.path:
+        roles[_key(sc.path)] = SCENARIO_FILE
+    for cycle in sc.cycles:
+        if not cycle.builtin:
+            for f in cycle.input_files:
+                roles.setdefault(_key(f), f"{CYCLE_FILE} (cycle {cycle.name})")
+    for _, study in sc.studies:
+        if study.kind == "compare":
+            role = f"{REFERENCE_SERIES} of study {study.id}"
+            roles.setdefault(_key(sc.base_dir / study.file), role)
+    return roles
+
+
+def attachments(result: ScenarioResult, context: dict) -> list[Embedded]:
+    """The files the PDF carries: every input file, then the two summaries."""
+    roles = input_roles(result)
+    out = []
+    for item in context["inputs"]:
+        role = roles.get(_key(item["path"]), INPUT_FILE)
+        out.append(Embedded(item["file"], Path(item["path"]).read_bytes(), role, "Source"))
+    if not out:  # a scenario parsed from text, not read from a file
+        name = f"{safe_name(result.scenario.id)}.yaml"
+        out.append(Embedded(name, result.scenario.text.encode("utf-8"), SCENARIO_FILE, "Source"))
+    for name, df, what in (
+        ("summary.csv", result.summary, "summary per vehicle and cycle"),
+        ("summary_phases.csv", result.phases, "summary per vehicle, cycle and phase"),
+    ):
+        out.append(Embedded(name, csv_text(df).encode("utf-8"), what, "Data"))
+    return out
+
+
+def svg_uri(svg: str) -> str:
+    """An SVG as a data: URI."""
+    return "data:image/svg+xml;base64," + base64.b64encode(svg.encode("utf-8")).decode("ascii")
+
+
+def environment() -> jinja2.Environment:
+    """The jinja2 environment of the report templates (autoescape, StrictUndefined)."""
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(resources.data_dir("templates"))),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+    )
+
+
+def render_html(report: Report) -> str:
+    """The report's HTML from its context (the fields of :class:`Report` are the variables)."""
+    return environment().get_template("report.html").render(report.variables())
+
+
+def html_to_pdf(html: str, embedded: list[Embedded], build_time: datetime) -> bytes:
+    """Lay out the HTML with WeasyPrint and write PDF/A-3b with the files embedded."""
+    import weasyprint
+
+    when = build_time.astimezone(UTC).replace(tzinfo=None)
+    files = [
+        weasyprint.Attachment(
+            file_obj=io.BytesIO(e.data),
+            name=e.name,
+            description=e.description,
+            created=when,
+            modified=when,
+            relationship=e.relationship,
+        )
+        for e in embedded
+    ]
+    doc = weasyprint.HTML(string=html, base_url=str(resources.data_dir("templates")))
+    return doc.write_pdf(pdf_variant=PDF_VARIANT, attachments=files, finisher=_unique_af)
+
+
+def _unique_af(document, pdf) -> None:
+    """List each attachment once in the catalog's /AF (WeasyPrint 70 adds each twice)."""
+    af = pdf.catalog.get("AF")
+    if af:
+        unique = list(dict.fromkeys(af))
+        af.clear()
+        af.extend(unique)

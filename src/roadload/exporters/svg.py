@@ -1,0 +1,68 @@
+"""SVG for WeasyPrint: matplotlib's SVG less the nodes that paint nothing (:func:`compact_svg`)."""
+
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+
+_SVG_NS = "http://www.w3.org/2000/svg"
+_XLINK_NS = "http://www.w3.org/1999/xlink"
+_REFERENCE = re.compile(r"url\(#([^)]+)\)")
+_NO_ROTATION = re.compile(r"^rotate\(-?0(?: [-0-9.e]+ [-0-9.e]+)?\)$")
+
+
+def _plain_names(root: ET.Element) -> None:
+    """Write the SVG and xlink names as matplotlib does (``<path>``, ``xlink:href``).
+
+    ElementTree would invent prefixes from its process-wide registry, which
+    any library may change: the bytes must not depend on what ran before.
+    """
+    prefix = {_SVG_NS: "", _XLINK_NS: "xlink:"}
+    for el in root.iter():
+        el.tag = el.tag.removeprefix(f"{{{_SVG_NS}}}")
+        for key in [k for k in el.attrib if k.startswith("{")]:
+            ns, _, local = key[1:].partition("}")
+            el.attrib[prefix[ns] + local] = el.attrib.pop(key)
+    root.set("xmlns", _SVG_NS)
+    root.set("xmlns:xlink", _XLINK_NS)
+
+
+def compact_svg(svg: str) -> str:
+    """matplotlib's SVG less what paints nothing: the same picture in fewer nodes.
+
+    WeasyPrint walks, styles and paints an SVG node by node, so every node
+    costs time, painted or not. Left out: the ``<metadata>``; the ``<g>``
+    wrappers with no attribute but an ``id`` that nothing refers to (one
+    around every artist), whose children move up in their place and order;
+    the whitespace between the glyphs of a ``<text>`` whose glyphs each
+    have their own x (matplotlib's indentation, for mathtext); and
+    ``rotate(0)`` transforms. Everything else, text included, is kept as it is.
+    """
+    root = ET.fromstring(svg)
+    for metadata in root.findall(f"{{{_SVG_NS}}}metadata"):
+        root.remove(metadata)
+    _plain_names(root)
+    referenced = set(_REFERENCE.findall(svg))
+    referenced |= {el.get("xlink:href", "")[1:] for el in root.iter("use")}
+
+    def flatten(parent: ET.Element) -> None:
+        children = []
+        for child in parent:
+            flatten(child)
+            if child.tag == "g" and set(child.attrib) <= {"id"}:
+                if child.get("id") not in referenced:
+                    children.extend(child)
+                    continue
+            children.append(child)
+        parent[:] = children
+
+    flatten(root)
+    for text in root.iter("text"):
+        glyphs = list(text)
+        if glyphs and all(g.tag == "tspan" and "x" in g.attrib for g in glyphs):
+            text.text = None
+            for g in glyphs:
+                g.tail = None
+        if _NO_ROTATION.match(text.get("transform", "")):
+            del text.attrib["transform"]
+    return ET.tostring(root, encoding="unicode")
