@@ -194,3 +194,20 @@ def test_the_pool_draws_what_this_process_draws_and_unfreezes_it(jobs):
     some = [j for j in jobs if j[0] in ("wheel_force", "phase_bars", "equation")][:4]
     assert figures.draw_all(some, workers=2) == figures.draw_all(some, workers=1)
     assert gc.get_freeze_count() == 0  # this process's collections see everything again
+
+
+def test_figures_declare_the_columns_they_draw(jobs):
+    from roadload.columns import BY_NAME, SUMMARY_FIELDS
+    from roadload.exporters import figures_studies
+
+    declared = {**figures.DRAWS, **figures_studies.DRAWS}
+    assert set(declared) == set(figures.figure_functions()) - {"equation"}
+    for name, columns in figures.DRAWS.items():
+        assert columns and all(c in BY_NAME for c in columns), name
+    summary = {f.name for f in SUMMARY_FIELDS}
+    for name, columns in figures_studies.DRAWS.items():
+        assert all(c in summary for c in columns), name
+    # a time trace's job holds the columns it declares, and no other
+    for name, data in jobs:
+        if name in figures.DRAWS:
+            assert set(data) - {"phases", "height_in"} == set(figures.DRAWS[name]), name

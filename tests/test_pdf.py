@@ -267,6 +267,22 @@ def test_user_cycle_file_is_embedded_and_resolves_on_rerun(synthetic):
     _rerun_matches(reader, "synthetic.yaml", synthetic["path"])
 
 
+def test_each_attachment_carries_its_role(synthetic):
+    """A role comes from what the scenario says a file is, not from its place in the list."""
+    result = synthetic["result"]
+    roles = {e.name: e.role for e in pdf_exporter.attachments(result, report_context(result))}
+    assert roles == {
+        "synthetic.yaml": "scenario file",
+        "cycles/ramp.csv": "user cycle file (cycle ramp_user)",
+        "cycles/reference.csv": "reference series of study vs-ref",
+        "summary.csv": "summary per vehicle and cycle",
+        "summary_phases.csv": "summary per vehicle, cycle and phase",
+    }
+    text = re.sub(r"\s+", " ", synthetic["text"])
+    assert "cycles/reference.csv reference series of study vs-ref" in text
+    assert "cycles/ramp.csv user cycle file (cycle ramp_user)" in text
+
+
 # -- what a reader finds ---------------------------------------------------------------
 
 
