@@ -273,14 +273,14 @@ def test_each_attachment_carries_its_role(synthetic):
     roles = {e.name: e.role for e in pdf_exporter.attachments(result, report_context(result))}
     assert roles == {
         "synthetic.yaml": "scenario file",
-        "cycles/ramp.csv": "user cycle file (cycle ramp_user)",
+        "cycles/ramp.csv": "user cycle file",
         "cycles/reference.csv": "reference series of study vs-ref",
-        "summary.csv": "summary per vehicle and cycle",
-        "summary_phases.csv": "summary per vehicle, cycle and phase",
+        "summary.csv": "summary per cycle",
+        "summary_phases.csv": "summary per phase",
     }
     text = re.sub(r"\s+", " ", synthetic["text"])
     assert "cycles/reference.csv reference series of study vs-ref" in text
-    assert "cycles/ramp.csv user cycle file (cycle ramp_user)" in text
+    assert "cycles/ramp.csv user cycle file" in text
 
 
 # -- what a reader finds ---------------------------------------------------------------

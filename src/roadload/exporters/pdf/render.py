@@ -72,7 +72,7 @@ def input_roles(result: ScenarioResult) -> dict[Path, str]:
     for cycle in sc.cycles:
         if not cycle.builtin:
             for f in cycle.input_files:
-                roles.setdefault(_key(f), f"{CYCLE_FILE} (cycle {cycle.name})")
+                roles.setdefault(_key(f), CYCLE_FILE)
     for _, study in sc.studies:
         if study.kind == "compare":
             role = f"{REFERENCE_SERIES} of study {study.id}"
@@ -91,8 +91,8 @@ def attachments(result: ScenarioResult, context: dict) -> list[Embedded]:
         name = f"{safe_name(result.scenario.id)}.yaml"
         out.append(Embedded(name, result.scenario.text.encode("utf-8"), SCENARIO_FILE, "Source"))
     for name, df, what in (
-        ("summary.csv", result.summary, "summary per vehicle and cycle"),
-        ("summary_phases.csv", result.phases, "summary per vehicle, cycle and phase"),
+        ("summary.csv", result.summary, "summary per cycle"),
+        ("summary_phases.csv", result.phases, "summary per phase"),
     ):
         out.append(Embedded(name, csv_text(df).encode("utf-8"), what, "Data"))
     return out
