@@ -16,12 +16,12 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "roadload"
 
 LAYERS: tuple[tuple[str, ...], ...] = (
     # foundations: no roadload imports but each other
-    ("version", "units", "errors", "equations", "problems", "naming", "limits", "method"),
+    ("version", "units", "errors", "equations", "problems", "naming", "limits"),
     ("inputs", "output", "resources", "fuels"),
     ("yamlio",),
     # the registries
     ("models",),
-    ("columns", "resolved"),
+    ("columns", "resolved", "method"),
     # inputs read and checked
     ("cycles",),
     ("plausibility",),

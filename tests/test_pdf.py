@@ -9,6 +9,7 @@ user cycle file, hostile names and studies, in this process.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import os
 import re
@@ -28,7 +29,7 @@ from conftest import scenario_yaml
 from roadload.exporters import pdf as pdf_exporter
 from roadload.exporters.pdf import studies as pdf_studies
 from roadload.report import report_context, write_report
-from roadload.study_results import RESULT_TYPES, OtherResult
+from roadload.study_results import RESULT_TYPES, StudyResult
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "scenarios" / "paper_table1.yaml"
@@ -131,7 +132,7 @@ def synthetic(tmp_path_factory):
     path = folder / "synthetic.yaml"
     path.write_text(SYNTHETIC_YAML)
     result = roadload.run_scenario(roadload.load_scenario(path))
-    assert result.errors == []
+    assert result.failed_studies == []
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("SOURCE_DATE_EPOCH", str(EPOCH))
         context = report_context(result)
@@ -366,8 +367,13 @@ def test_studies_are_shown_with_tables_figures_and_the_solution(synthetic):
 
 def test_every_study_result_type_has_a_builder_and_no_other_does():
     assert set(pdf_studies.BUILDERS) == set(RESULT_TYPES.values())
-    odd = OtherResult("odd", "future", "Odd study", pd.DataFrame({"x": [1.0]}))
-    with pytest.raises(TypeError, match="no section for a OtherResult"):
+
+    @dataclasses.dataclass(frozen=True)
+    class FutureResult(StudyResult):
+        KIND = "future"
+
+    odd = FutureResult("odd", "future", "Odd study", pd.DataFrame({"x": [1.0]}))
+    with pytest.raises(TypeError, match="no section for a FutureResult"):
         pdf_studies.study_section(odd)
 
 

@@ -20,6 +20,11 @@ from roadload.study_results import SkippedVehicle
 from roadload.summary import totals
 
 
+def errors(result) -> list[str]:
+    """The failed studies as the CLI prints them (file, study, field, message)."""
+    return [str(f) for f in result.failed_studies]
+
+
 def run_text(text: str, path="s.yaml"):
     return roadload.run_scenario(roadload.parse_scenario(text, path))
 
@@ -52,7 +57,7 @@ def test_a_vectorised_sweep_equals_single_runs(field, values):
         f"\nstudies:\n  - {{id: s, kind: sweep, field: {field}, values: {values}}}\n"
     )
     result = run_text(text)
-    assert result.errors == []
+    assert errors(result) == []
     table = study(result, "s").table
     column = field.rsplit(".", 1)[-1]
     assert list(table.columns[:1]) == [column]
@@ -99,7 +104,7 @@ def test_paper_mass_study_solution():
     L/100 km, reproduced to 0.4 % and 0.5 %), so this is not tuned towards 1650 kg.
     """
     result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "paper_mass_study.yaml"))
-    assert result.errors == []
+    assert errors(result) == []
     data = study(result, "hybrid-mass")
     assert data.solution == pytest.approx(1578.63, abs=0.01)
     assert data.published_value == 1650
@@ -136,7 +141,7 @@ def test_solve_against_a_number_and_with_no_crossing():
     assert totals(interval_table(load_builtin("wltc"), v, c))["fuel_l_100km"] == pytest.approx(
         6.0, rel=1e-9
     )
-    (message,) = result.errors
+    (message,) = errors(result)
     scenario = result.scenario
     at = [
         single_run(scenario, scenario.vehicles[0], "wltc", "mass_kg", m)["fuel_l_100km"]
@@ -197,7 +202,7 @@ def test_study_errors_name_file_study_and_field(field, message):
         scenario_yaml() + f"\nstudies:\n  - {{id: s, kind: sweep, field: {field}, values: [1]}}\n"
     )
     result = run_text(text)
-    (error,) = result.errors
+    (error,) = errors(result)
     assert error.startswith("s.yaml: " + message)
     assert len(result.summary) == 1  # the rest of the scenario ran
 
@@ -213,7 +218,7 @@ def test_invalid_study_specs_are_reported_one_by_one():
     result = run_text(text)
     # specs are checked when the file is read, values when the study runs; the failures
     # are listed in the file's order either way
-    assert result.errors == [
+    assert errors(result) == [
         "s.yaml: studies[0] (empty): values: empty range: 'to' (1200) is below 'from' (1800)",
         "s.yaml: studies[1] (neg): field 'mass_kg': value -5 is not allowed: input should be "
         "greater than or equal to 1 (got -5.0)",
@@ -261,7 +266,7 @@ def test_comparison_with_a_known_perturbation(write, engine_table):
     result = roadload.run_scenario(
         roadload.load_scenario(compare_scenario(write, ref, ", smoothing_samples: 10"))
     )
-    assert result.errors == []
+    assert errors(result) == []
     stats = study(result, "cmp").statistics
     fw = stats["force_wheel_n"]
     assert fw.mean_difference == pytest.approx(-(5.0 + 50.0 / t.size), rel=1e-12)
@@ -318,7 +323,7 @@ def test_reference_not_covering_the_cycle(write, engine_table):
     ref = pd.DataFrame({"time_s": [0.0, 1000.0], "force_wheel_n": [0.0, 0.0]})
     path = compare_scenario(write, ref)
     result = roadload.run_scenario(roadload.load_scenario(path))
-    assert result.errors == [
+    assert errors(result) == [
         f"{path}: studies[0] (cmp): file: {path.parent / 'ref.csv'} covers 0-1000 s, the cycle "
         "wltc_class3b runs 0-1800 s"
     ]
@@ -379,7 +384,7 @@ def test_a_bug_in_one_study_does_not_stop_the_others(monkeypatch):
         "  - {id: s, kind: sweep, field: mass_kg, values: [1000]}\n"
     )
     result = run_text(text)
-    assert result.errors == ["s.yaml: studies[0] (m): internal error ZeroDivisionError: boom"]
+    assert errors(result) == ["s.yaml: studies[0] (m): internal error ZeroDivisionError: boom"]
     assert [s.id for s in result.studies] == ["s"]
 
 
@@ -388,7 +393,7 @@ def test_solve_step_too_small_is_refused():
         "\nstudies:\n  - {id: s, kind: solve, vehicle: ref-1200, field: mass_kg, cycle: wltc,"
         " figure: fuel_l_100km, target: 6.5, bounds: [1000, 2000], step: 1.0e-6}\n"
     )
-    (error,) = run_text(text).errors
+    (error,) = errors(run_text(text))
     assert error == (
         "s.yaml: studies[0] (s): step: 1e-06 gives more than 1,000,000 values over the bounds; "
         "use a larger step"
@@ -416,7 +421,7 @@ def test_bad_reference_files(tmp_path, content, message):
         scenario_yaml()
         + "\nstudies:\n  - {id: c, kind: compare, vehicle: ref-1200, cycle: wltc, file: ref.csv}\n"
     )
-    (error,) = roadload.run_scenario(roadload.load_scenario(path)).errors
+    (error,) = errors(roadload.run_scenario(roadload.load_scenario(path)))
     assert error.startswith(f"{path}: studies[0] (c): file: {tmp_path / 'ref.csv'}: {message}")
 
 
@@ -432,7 +437,7 @@ def test_reference_file_with_blank_lines(write, engine_table):
         + "\nstudies:\n  - {id: c, kind: compare, vehicle: ref-1200, cycle: wltc, file: ref.csv}\n",
     )
     result = roadload.run_scenario(roadload.load_scenario(path))
-    assert result.errors == []
+    assert errors(result) == []
     assert study(result, "c").statistics["force_wheel_n"].max_abs_difference == 0
 
 
@@ -483,7 +488,7 @@ def test_sweeps_equal_single_runs_with_grade_uneven_steps_and_every_model(
         f"\nstudies:\n  - {{id: s, kind: sweep, field: {field}, values: {values}}}\n"
     )
     result = roadload.run_scenario(roadload.load_scenario(write("s.yaml", text)))
-    assert result.errors == []
+    assert errors(result) == []
     table = study(result, "s").table
     column = field.rsplit(".", 1)[-1]
     scenario = result.scenario
@@ -502,7 +507,7 @@ def test_solve_of_a_figure_undefined_at_the_bounds_says_so():
         " figure: fuel_l_100km, target: 6.0, bounds: [1000, 2000]}\n"
     )
     result = run_text(text)
-    assert result.errors == [
+    assert errors(result) == [
         "s.yaml: studies[0] (s): figure: fuel_l_100km is nan at 1000 kg and nan at 2000 kg, "
         "the target 6: a solve needs the figure and the target defined at both bounds "
         "(per 100 km needs a distance, a saving needs fuel)"
@@ -515,7 +520,7 @@ def test_solve_published_value_is_checked_like_the_field():
         "\nstudies:\n  - {id: s, kind: solve, vehicle: ref-1200, field: mass_kg, cycle: wltc,"
         " figure: fuel_l_100km, target: 6.0, bounds: [1000, 1300], published_value: 1.0e-300}\n"
     )
-    assert run_text(text).errors == [
+    assert errors(run_text(text)) == [
         "s.yaml: studies[0] (s): published_value: 1e-300 is not a value of mass_kg: input "
         "should be greater than or equal to 1 (got 1e-300)"
     ]
@@ -533,7 +538,7 @@ def test_a_sweep_skips_the_vehicles_without_the_field_and_says_so():
         "\nstudies:\n  - {id: s, kind: sweep, field: mu_s, values: [0.01, 0.014]}\n"
     )
     result = run_text(text)
-    assert result.errors == []
+    assert errors(result) == []
     s = study(result, "s")
     assert s.vehicles == ("eq4",)
     assert s.skipped == (
@@ -562,7 +567,7 @@ def test_a_sweep_no_vehicle_can_take_fails_and_a_named_vehicle_must_have_the_fie
         "  - {id: named, kind: sweep, field: mu_s, values: [0.01], vehicles: [eq4, rl]}\n"
     )
     result = run_text(text)
-    assert [e.split("; fields it can vary")[0] for e in result.errors] == [
+    assert [e.split("; fields it can vary")[0] for e in errors(result)] == [
         "s.yaml: studies[0] (none): field 'gamma': vehicle 'ref-1200' cannot vary it: its "
         "rotating_masses model is 'speed_based', which has no gamma",
         "s.yaml: studies[1] (named): field 'mu_s': vehicle 'rl' cannot vary it: it gives "
@@ -588,7 +593,7 @@ def test_a_value_just_beyond_a_bound_is_shown_whole():
         "\nstudies:\n  - {id: s, kind: sweep, field: fuel.density_kg_m3,"
         " values: [9.999999999999998, 754]}\n"
     )
-    assert run_text(text).errors == [
+    assert errors(run_text(text)) == [
         "s.yaml: studies[0] (s): field 'fuel.density_kg_m3': value 9.999999999999998 is not "
         "allowed: input should be greater than or equal to 10 (got 9.999999999999998)"
     ]
@@ -599,7 +604,7 @@ def test_a_compare_study_wheel_radius_has_a_range():
         "\nstudies:\n  - {id: c, kind: compare, vehicle: ref-1200, cycle: wltc, file: ref.csv,"
         " wheel_radius_m: 1.0e-300}\n"
     )
-    assert run_text(text).errors == [
+    assert errors(run_text(text)) == [
         "s.yaml: studies[0] (c): wheel_radius_m: input should be greater than or equal to 0.05 "
         "(got 1e-300)"
     ]

@@ -36,7 +36,7 @@ from roadload.exporters.workbook import (
 )
 from roadload.exporters.workbook.formats import cached
 from roadload.report import report_context, write_report
-from roadload.study_results import OtherResult
+from roadload.study_results import SweepResult
 
 ROOT = Path(__file__).resolve().parents[1]
 EPOCH = "1700000000"  # 2023-11-14T22:13:20Z
@@ -539,10 +539,14 @@ def test_about_sheet(written):
 
 def test_studies_sheet_holds_values(tmp_path, results, epoch):
     result = results["weird"]
-    study = OtherResult(
+    study = SweepResult(
         id="mass-sweep",
-        kind="sweep",
         title="=Mass sweep",
+        field="mass_kg",
+        column="mass_kg",
+        values=(1000.0, 1200.0, 1400.0),
+        vehicles=("odd",),
+        cycles=("nedc",),
         table=pd.DataFrame(
             {
                 "mass_kg": [1000.0, 1200.0, 1400.0],
@@ -551,7 +555,6 @@ def test_studies_sheet_holds_values(tmp_path, results, epoch):
                 "converged": [True, False, True],
             }
         ),
-        details={"parameter": "mass_kg", "values": [1000, 1200, 1400]},
     )
     result.studies = [study]
     try:

@@ -1,10 +1,13 @@
-"""The per-interval table's columns, defined once.
+"""The per-interval table's columns and the summary's figures, defined once.
 
 Each :class:`Column` gives the name (with its unit suffix), the unit as
-printed, the paper's symbol and equation, a description, and the spreadsheet
-formula that computes it. The pandas engine, the workbook exporter and the
-report tables all read this registry, so a column cannot mean one thing in
-the CSV and another in the workbook.
+printed, the paper's symbol and equation, a description, and how it is
+computed: a :class:`~roadload.models.Computation`, the numpy function the
+engine calls beside the spreadsheet formula the workbook writes. The engine
+(:func:`roadload.engine.evaluate`) is one loop over this registry; the CSV,
+the workbook and the PDF read it too, so a column cannot mean one thing in the
+CSV and another in the workbook. Each :class:`SummaryField` likewise carries
+its computation from the column sums and its workbook formula.
 
 Formula templates
 -----------------
@@ -13,8 +16,9 @@ cell in the row before; ``{vehicle:field}`` is the vehicle's parameter cell
 (a defined name such as ``ref_1200_mass_kg``) and ``{const:field}`` a
 scenario constant (``g_m_s2``, ``air_density_kg_m3``). ``first`` is the
 formula of the cycle's first row where it differs (the first row opens the
-cycle: dt = 0, no acceleration, no distance, no work). Columns whose formula
-depends on the model the vehicle chose take it from :data:`MODEL_FORMULAS`.
+cycle: dt = 0, no acceleration, no distance, no work). A column the vehicle's
+model computes (``model`` names the aspect) takes its computation from the
+model's record (:mod:`roadload.models`): :func:`computation` finds it.
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import equations as eq
-from .models import MODELS, Computation, Model
+from .models import Computation, Model
 from .units import speed_m_s_from_kmh
 
 
@@ -466,36 +470,6 @@ def computation(name: str, models: Mapping[str, Model]) -> Computation:
             f"column {name} is computed by a {column.model} model; the vehicle has {chosen}"
         )
     return column.computation
-
-
-def _model_formulas() -> dict[str, dict[str, str]]:
-    out: dict[str, dict[str, str]] = {}
-    for column in COLUMNS:
-        if column.model is None:
-            continue
-        for m in MODELS:
-            if column.name in m.computations and m.aspect in (column.model, "road_terms"):
-                out.setdefault(column.model, {})[m.name] = m.computations[column.name].formula
-    return out
-
-
-MODEL_FORMULAS: dict[str, dict[str, str]] = _model_formulas()
-"""Formula of each model-dependent column, by the model the vehicle chose (:func:`model_key`);
-read from :data:`roadload.models.MODELS`."""
-
-
-def model_key(vehicle, aspect: str) -> str:
-    """The key of MODEL_FORMULAS[aspect] that applies to a vehicle.
-
-    A vehicle with road-load coefficients uses "road_load" for its rolling and
-    aerodynamic terms, whatever rolling-resistance model it would otherwise have.
-    """
-    road_load = getattr(vehicle, "road_load", None) is not None
-    if aspect == "road_terms":
-        return "road_load" if road_load else "drag"
-    if aspect == "rolling_resistance" and road_load:
-        return "road_load"
-    return getattr(vehicle, aspect).model
 
 
 def _per_100km(litres, distance_km):

@@ -15,16 +15,10 @@ import pandas as pd
 
 from .columns import NAMES, SUM_COLUMNS, computation
 from .cycles import Cycle
-from .method import DISCRETISATION_RULES
 from .models import Model
 from .parameters import constant_parameters, resolve_vehicle
 from .resolved import VehicleInputs
 from .schema import Constants, Vehicle
-
-
-def discretisation_rules() -> list[str]:
-    """:data:`roadload.method.DISCRETISATION_RULES` as a list."""
-    return list(DISCRETISATION_RULES)
 
 
 def evaluate(

@@ -62,12 +62,3 @@ def vehicle_parameters(vehicle: Vehicle) -> dict[str, float]:
 
 def constant_parameters(constants: Constants) -> dict[str, float]:
     return {p.name: float(getattr(constants, p.name)) for p in reg.CONSTANT_PARAMETERS}
-
-
-# views for the exporters until they read the run's result (issue 9)
-VEHICLE_PARAMETERS = reg.ALL_VEHICLE_PARAMETERS
-CONSTANT_PARAMETERS = reg.CONSTANT_PARAMETERS
-BY_NAME = reg.PARAMETER_BY_NAME
-ROLLING_MODELS = {m.name: m.summary for m in reg.of_aspect("rolling_resistance")}
-ROLLING_MODELS["road_load"] = reg.get("road_terms", "road_load").summary
-GAMMA_MODELS = {m.name: m.summary for m in reg.of_aspect("rotating_masses")}

@@ -52,11 +52,6 @@ class ScenarioResult:
     variants: Variants | None = None
     """Every vehicle against the scenario's baseline, when it has several vehicles."""
 
-    @property
-    def errors(self) -> list[str]:
-        """The failed studies as messages (file, study, field, message)."""
-        return [str(f) for f in self.failed_studies]
-
     def table(self, vehicle_id: str, cycle_name: str) -> pd.DataFrame:
         """The per-interval table of a vehicle on a cycle (a built-in cycle's alias will do).
 

@@ -46,17 +46,6 @@ class StudyResult:
 
 
 @dataclass(frozen=True)
-class OtherResult(StudyResult):
-    """A study of a kind this version does not run (made by a caller): details as given."""
-
-    details: dict[str, Any] = dc_field(default_factory=dict)
-    """The JSON-able details, written as they are."""
-
-    def to_json(self) -> dict[str, Any]:
-        return dict(self.details)
-
-
-@dataclass(frozen=True)
 class SkippedVehicle:
     """A vehicle a sweep over every vehicle left out, and why."""
 
@@ -314,7 +303,6 @@ __all__ = [
     "RESULT_TYPES",
     "CompareResult",
     "ModelsResult",
-    "OtherResult",
     "SignalStatistics",
     "SkippedVehicle",
     "SolveResult",
