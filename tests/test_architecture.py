@@ -36,7 +36,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("run",),
     # writing
     ("exporters",),
-    ("reportdir",),
+    ("reportdir", "formats"),
     ("report",),
     ("batch",),
     ("cluster",),

@@ -14,7 +14,6 @@ from click.testing import CliRunner
 
 import roadload
 from conftest import SCENARIOS, scenario_yaml
-from roadload import report as report_mod
 from roadload.cli import main
 
 
@@ -113,7 +112,9 @@ def test_a_crash_leaves_the_previous_report_untouched(tmp_path, monkeypatch, wri
         (folder / "summary.csv").write_text("half")
         raise OSError("disk full")
 
-    monkeypatch.setattr(report_mod, "write_tables", half_then_crash)
+    import roadload.exporters.tables as tables_mod
+
+    monkeypatch.setattr(tables_mod, "write_tables", half_then_crash)
     result = run(path, "--out", out, "--format", "csv")
     assert result.exit_code == 1
     assert "internal error OSError: disk full" in result.stderr

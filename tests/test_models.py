@@ -275,3 +275,28 @@ def test_the_fuel_saving_of_the_new_models_is_a_fraction_of_the_fuel():
     row = result.summary.iloc[0]
     assert 0 < row["fuel_saving_pct"] < 100
     assert math.isfinite(row["fuel_l_100km"])
+
+
+def test_the_pdf_shows_every_models_equations_and_parameters():
+    """The PDF's consumer of the registry: each vehicle's models with their equations,
+    and each equation in the method's list (the context, rendered to HTML; no figure
+    is drawn: the figures do not depend on the model)."""
+    from roadload.exporters.pdf import document, render_html
+    from roadload.report import report_context
+
+    rolling = models.of_aspect("rolling_resistance")
+    rotating = models.of_aspect("rotating_masses")
+    vehicles = [
+        {**vehicle_with(r, g), "id": f"v{i}"}
+        for i, (r, g) in enumerate(itertools.zip_longest(rolling, rotating, fillvalue=rotating[0]))
+    ]
+    vehicles.append({**vehicle_with(rotating[0], road_load=True), "id": "coast"})
+    result = roadload.run_scenario(scenario_of(*vehicles))
+    report, _ = document(result, report_context(result))
+    html = render_html(report)
+    for model in models.MODELS:
+        for e in model.equations:
+            assert f"({e.number})" in html, (model.name, e.number)
+        for p in model.parameters:
+            assert p.label in html, (model.name, p.name)
+        assert model.summary.split(":")[0] in html or model.name in html, model.name

@@ -20,20 +20,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import RoadloadError
+from .formats import BY_NAME, FORMATS
 from .naming import output_key
-from .report import FORMATS, preflight, write_report
+from .report import preflight, write_report
 from .run import run_scenario
 from .scenario import Scenario, load_scenario
 from .yamlio import load_yaml_file
 
 StageCallback = Callable[[int, str], None]
 """Called with (the scenario's index in the batch, the stage it starts)."""
-
-EXPORTER_MODULES = {"xlsx": "roadload.exporters.workbook", "pdf": "roadload.exporters.pdf"}
-"""The heavy modules a format's writer imports (preloaded by a pool's server process)."""
-
-STAGES = ("load", "engine", "csv", "xlsx", "pdf")
-"""The stages a scenario goes through, in order (``--check`` stops after ``load``)."""
 
 
 @dataclass(frozen=True)
@@ -221,11 +216,10 @@ def _on_sigint(_signum, _frame):
         raise KeyboardInterrupt
 
 
-def _worker_init() -> None:
+def _worker_init(formats: tuple[str, ...]) -> None:
     signal.signal(signal.SIGINT, _on_sigint)
-    from .exporters import pdf
-
-    pdf.WORKERS = 1  # the pool already uses every core; no second pool inside a worker
+    for name in formats:  # the pool already uses every core: no second pool inside a worker
+        BY_NAME[name].run_in_one_process()
 
 
 ENVIRONMENT = ("SOURCE_DATE_EPOCH",)
@@ -356,12 +350,15 @@ def _pooled(plan: Plan, options, jobs, on_stage, done):
         # the exporters' imports (matplotlib, WeasyPrint: about a second) paid once, in the
         # server, rather than in every worker it forks
         preload = ["roadload.batch"]
-        preload += [EXPORTER_MODULES[f] for f in options.formats if f in EXPORTER_MODULES]
+        preload += [BY_NAME[f].module for f in options.formats if BY_NAME[f].heavy]
         ctx.set_forkserver_preload(preload)
     manager = ctx.Manager() if on_stage is not None else None
     queue = manager.Queue() if manager is not None else None
     pool = ProcessPoolExecutor(
-        max_workers=min(jobs, len(plan.paths)), mp_context=ctx, initializer=_worker_init
+        max_workers=min(jobs, len(plan.paths)),
+        mp_context=ctx,
+        initializer=_worker_init,
+        initargs=(tuple(options.formats),),
     )
     try:
         pending: dict = {}

@@ -10,7 +10,7 @@ import click
 from . import cluster
 from . import cycles as cyc
 from .batch import BatchOptions, Outcome, run_batch, usable_cores
-from .report import FORMATS
+from .formats import FORMATS
 from .version import __version__
 
 EXIT_OK = 0

@@ -53,6 +53,7 @@ from .batch import (
     written,
 )
 from .errors import RoadloadError
+from .formats import BY_NAME
 from .inputs import sha256_of
 from .output import atomic_write_bytes
 from .report import build_files, commit_files, open_report_folder, scenario_context
@@ -189,10 +190,7 @@ def export_task(result, fmt: str, context: dict, cwd: str, given: str, debug: bo
     if isinstance(result, _Failed):
         return result
     try:
-        if fmt == "pdf":
-            from .exporters import pdf  # heavy import, only when asked for
-
-            pdf.WORKERS = 1  # the cluster's workers are the parallelism; no pool in a task
+        BY_NAME[fmt].run_in_one_process()  # the cluster's workers are the parallelism
         with (
             _in_client_folder(cwd, given),
             tempfile.TemporaryDirectory(prefix="roadload-") as tmp,

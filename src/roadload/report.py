@@ -10,35 +10,13 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from .errors import InputFileError, UsageError
-from .exporters.tables import write_tables
+from .formats import BY_NAME, FORMATS
 from .inputs import sha256_of
 from .naming import safe_name
 from .reportdir import ReportFolder, check_target, open_folder
 from .run import ScenarioResult
 from .scenario import Scenario
 from .version import __version__
-
-Exporter = Callable[[ScenarioResult, Path, dict], list[Path]]
-
-
-def _write_workbook(result, folder, context):
-    from .exporters.workbook import write_workbook  # heavy import, only when asked for
-
-    return write_workbook(result, folder, context)
-
-
-def _write_pdf(result, folder, context):
-    from .exporters.pdf import write_pdf  # heavy import, only when asked for
-
-    return write_pdf(result, folder, context)
-
-
-def _exporters() -> dict[str, Exporter]:
-    return {"csv": write_tables, "xlsx": _write_workbook, "pdf": _write_pdf}
-
-
-FORMATS = ("csv", "xlsx", "pdf")
-"""Output formats ``report`` knows, in the order they are written (csv also writes JSON)."""
 
 
 def build_time() -> datetime:
@@ -111,10 +89,10 @@ def preflight(scenario: Scenario, out_root: str | Path, formats=FORMATS) -> None
     workbook sheet cannot go to xlsx). Raises a :class:`RoadloadError`."""
     formats = normalise_formats(formats)
     check_target(target_folder(out_root, scenario.id), scenario.input_files)
-    if "xlsx" in formats:
-        from .exporters.workbook import check_limits  # heavy import, only when asked for
-
-        check_limits(scenario)
+    for name in formats:
+        check = BY_NAME[name].check_function()
+        if check is not None:
+            check(scenario)
 
 
 def _run_id(context: dict, formats: Sequence[str]) -> str:
@@ -176,7 +154,7 @@ def build_files(
         if on_format is not None:
             on_format(fmt)
         before = _files_below(dest)
-        _exporters()[fmt](result, dest, context)
+        BY_NAME[fmt].writer_function()(result, dest, context)
         produced[fmt] = sorted(_files_below(dest) - before)
     return produced
 

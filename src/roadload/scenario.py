@@ -551,11 +551,6 @@ def _reference_problems(spec: ScenarioFile, names: list[str]) -> list[tuple[str,
 _STUDY_ADAPTER = TypeAdapter(Study)
 
 
-def study_label(index: int, raw) -> str:
-    sid = raw.get("id") if isinstance(raw, dict) else None
-    return f"studies[{index}]" + (f" ({sid})" if isinstance(sid, str) else "")
-
-
 def _validate_studies(
     raws: list, path: Path | None
 ) -> tuple[list[tuple[int, Study]], list[StudyFailure]]:

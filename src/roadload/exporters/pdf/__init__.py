@@ -54,6 +54,13 @@ WORKERS = 2
 """Processes drawing the figures (see benchmarks/bench_pdf.py for the measurement)."""
 
 
+def single_process() -> None:
+    """Draw the figures in this process (a pool's worker or a cluster's task is the
+    parallelism: no second pool inside it)."""
+    global WORKERS
+    WORKERS = 1
+
+
 def build_pdf(
     result: ScenarioResult,
     context: dict,
@@ -91,6 +98,7 @@ def write_pdf(result: ScenarioResult, folder: Path, context: dict) -> list[Path]
 __all__ = [
     "PDF_VARIANT",
     "WORKERS",
+    "single_process",
     "Embedded",
     "attachments",
     "build_pdf",

@@ -1,0 +1,76 @@
+"""The output formats ``report`` writes, one record each.
+
+A format names the module of its exporter and the functions in it, so that a
+heavy exporter (the workbook's, the PDF's) is imported only when a run asks for
+its format; the CLI's ``--format``, the batch, the pool's preloading and the
+cluster read this table.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class OutputFormat:
+    name: str
+    """What ``--format`` takes."""
+    description: str
+    module: str
+    """The exporter's module (imported when the format is written or checked)."""
+    writer: str
+    """Its function ``(result, folder, context) -> list[Path]`` writing the format's files."""
+    check: str | None = None
+    """Its function ``(scenario) -> None`` that raises a RoadloadError, before any work,
+    when the format cannot hold the scenario; None: it can hold any."""
+    heavy: bool = False
+    """Whether importing the exporter is slow (a process pool preloads it once)."""
+    single_process: str | None = None
+    """The exporter's function that stops it from starting processes of its own
+    (inside a pool's worker or a cluster's task, which are the parallelism)."""
+
+    def _function(self, name: str) -> Callable:
+        return getattr(importlib.import_module(self.module), name)
+
+    def writer_function(self) -> Callable:
+        return self._function(self.writer)
+
+    def check_function(self) -> Callable | None:
+        return self._function(self.check) if self.check else None
+
+    def run_in_one_process(self) -> None:
+        """Keep the exporter in this process (call in a pool's worker or a cluster task)."""
+        if self.single_process:
+            self._function(self.single_process)()
+
+
+OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
+    OutputFormat(
+        "csv",
+        "per-interval tables, summaries and studies as CSV, with summary.json",
+        "roadload.exporters.tables",
+        "write_tables",
+    ),
+    OutputFormat(
+        "xlsx",
+        "the live workbook: formulas that follow an edited input",
+        "roadload.exporters.workbook",
+        "write_workbook",
+        check="check_limits",
+        heavy=True,
+    ),
+    OutputFormat(
+        "pdf",
+        "the design-review report, PDF/A-3b with the inputs attached",
+        "roadload.exporters.pdf",
+        "write_pdf",
+        heavy=True,
+        single_process="single_process",
+    ),
+)
+"""Every format, in the order a run writes them."""
+
+FORMATS: tuple[str, ...] = tuple(f.name for f in OUTPUT_FORMATS)
+BY_NAME: dict[str, OutputFormat] = {f.name: f for f in OUTPUT_FORMATS}
