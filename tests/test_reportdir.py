@@ -230,13 +230,13 @@ def test_a_corrupt_manifest_is_refused(tmp_path):
 
 
 def test_a_failed_scenario_leaves_nothing_in_the_output_root(tmp_path, monkeypatch):
-    from roadload import report as report_mod
+    from roadload.exporters import tables as tables_mod
 
     def crash(result, folder, context):
         (folder / "summary.csv").write_text("half")
         raise OSError("disk full")
 
-    monkeypatch.setattr(report_mod, "write_tables", crash)
+    monkeypatch.setattr(tables_mod, "write_tables", crash)
     out = tmp_path / "out"
     result = run(write_small(tmp_path), "-o", out, "-f", "csv")
     assert result.exit_code == 1
