@@ -69,3 +69,27 @@ def test_an_unknown_baseline_is_an_error_naming_the_vehicles():
 def test_one_vehicle_has_nothing_to_compare():
     result = roadload.run_scenario(roadload.parse_scenario(scenario_yaml()))
     assert result.variants is None
+
+
+def test_what_a_variant_inherits_is_recorded_for_the_workbook(hill):
+    own = {vid: set(v.parameters) - v.inherited for vid, v in hill.vehicles.items()}
+    assert hill.vehicles["base"].parent is None and hill.vehicles["base"].inherited == frozenset()
+    assert {vid: v.parent for vid, v in hill.vehicles.items() if v.parent} == {
+        "base-heavy": "base",
+        "base-low-drag": "base",
+        "base-eq4": "base",
+    }
+    assert own["base-heavy"] == {"mass_kg"}
+    assert own["base-low-drag"] == {"drag_coefficient"}
+    assert own["base-eq4"] == {"mu_s", "mu_k"}  # its rolling-resistance model is its own
+    # an inherited parameter has the parent's value
+    for v in hill.vehicles.values():
+        for name in v.inherited:
+            assert v.parameters[name] == hill.vehicles[v.parent].parameters[name]
+
+
+def test_every_parameter_carries_its_range():
+    from roadload import models
+
+    for p in (*models.ALL_VEHICLE_PARAMETERS, *models.CONSTANT_PARAMETERS):
+        assert p.limit is not None and p.limit.reason, p.name

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import equations as eq
-from .limits import Limit
+from .limits import FIELD_LIMITS, Limit
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,8 @@ class Parameter:
     equation: str = ""
     """Where the method uses it ("Eq. (4)")."""
     limit: Limit | None = None
-    """Its range, for a model parameter (the schema reads the others' from its own table)."""
+    """Its range (:mod:`roadload.limits`): the schema enforces it, the workbook's data
+    validation repeats it."""
     default: float | None = None
     """Its value when the scenario leaves it out; None: required."""
 
@@ -445,8 +446,22 @@ ROAD_TERMS: tuple[Model, ...] = (
         "Eq. (2) and (5): R_r = f_r m g, R_a = rho_air C_D A_f v^2 / 2",
         "The rolling resistance from f_r and the weight, the aerodynamic drag in still air.",
         (
-            Parameter("drag_coefficient", "Drag coefficient", "C_D", "-", "Eq. (5)"),
-            Parameter("frontal_area_m2", "Frontal area", "A_f", "m2", "Eq. (5)"),
+            Parameter(
+                "drag_coefficient",
+                "Drag coefficient",
+                "C_D",
+                "-",
+                "Eq. (5)",
+                FIELD_LIMITS["drag_coefficient"],
+            ),
+            Parameter(
+                "frontal_area_m2",
+                "Frontal area",
+                "A_f",
+                "m2",
+                "Eq. (5)",
+                FIELD_LIMITS["frontal_area_m2"],
+            ),
         ),
         {
             "force_aero_n": Computation(
@@ -477,9 +492,30 @@ ROAD_TERMS: tuple[Model, ...] = (
         "Coast-down coefficients: the rolling term is f0 + f1 V, the aerodynamic term f2 V^2 "
         "(V in km/h); f_r is the equivalent coefficient (f0 + f1 V) / (m g).",
         (
-            Parameter("f0_n", "Road-load constant term", "f_0", "N", "road load"),
-            Parameter("f1_n_per_kmh", "Road-load linear term", "f_1", "N/(km/h)", "road load"),
-            Parameter("f2_n_per_kmh2", "Road-load quadratic term", "f_2", "N/(km/h)2", "road load"),
+            Parameter(
+                "f0_n",
+                "Road-load constant term",
+                "f_0",
+                "N",
+                "road load",
+                FIELD_LIMITS["road_load.f0_n"],
+            ),
+            Parameter(
+                "f1_n_per_kmh",
+                "Road-load linear term",
+                "f_1",
+                "N/(km/h)",
+                "road load",
+                FIELD_LIMITS["road_load.f1_n_per_kmh"],
+            ),
+            Parameter(
+                "f2_n_per_kmh2",
+                "Road-load quadratic term",
+                "f_2",
+                "N/(km/h)2",
+                "road load",
+                FIELD_LIMITS["road_load.f2_n_per_kmh2"],
+            ),
         ),
         {
             "force_rolling_n": Computation(
@@ -539,20 +575,30 @@ def get(aspect: str, name: str) -> Model:
 
 # -- the parameters no model owns ---------------------------------------------------
 
+
+def _base(name, label, symbol, unit, equation, path=None) -> Parameter:
+    return Parameter(name, label, symbol, unit, equation, FIELD_LIMITS[path or name])
+
+
 VEHICLE_PARAMETERS: tuple[Parameter, ...] = (
-    Parameter("mass_kg", "Vehicle mass", "m", "kg", "Eq. (1), (2), (6)"),
-    Parameter("engine_efficiency", "Engine efficiency", "eta_ICE", "-", "Eq. (15)"),
-    Parameter("driveline_efficiency", "Driveline efficiency", "eta_DL", "-", "Eq. (15), (20)"),
-    Parameter("recovery_efficiency", "Energy conversion efficiency", "eta_ME", "-", "Eq. (20)"),
-    Parameter("fuel_density_kg_m3", "Fuel density", "rho_fuel", "kg/m3", "Eq. (15)"),
-    Parameter("gcv_mj_kg", "Fuel gross calorific value", "GCV", "MJ/kg", "Eq. (15)"),
-)
+    _base("mass_kg", "Vehicle mass", "m", "kg", "Eq. (1), (2), (6)"),
+    _base("engine_efficiency", "Engine efficiency", "eta_ICE", "-", "Eq. (15)"),
+    _base("driveline_efficiency", "Driveline efficiency", "eta_DL", "-", "Eq. (15), (20)"),
+    _base("recovery_efficiency", "Energy conversion efficiency", "eta_ME", "-", "Eq. (20)"),
+    _base("fuel_density_kg_m3", "Fuel density", "rho_fuel", "kg/m3", "Eq. (15)",
+          "fuel.density_kg_m3"),
+    _base("gcv_mj_kg", "Fuel gross calorific value", "GCV", "MJ/kg", "Eq. (15)",
+          "fuel.gcv_mj_kg"),
+)  # fmt: skip
 """A vehicle's parameters that every vehicle has, whatever its models."""
 
 CONSTANT_PARAMETERS: tuple[Parameter, ...] = (
-    Parameter("g_m_s2", "Gravitational acceleration", "g", "m/s2", "Eq. (1), (2), (6)"),
-    Parameter("air_density_kg_m3", "Air density", "rho_air", "kg/m3", "Eq. (5)"),
-)
+    _base("g_m_s2", "Gravitational acceleration", "g", "m/s2", "Eq. (1), (2), (6)",
+          "constants.g_m_s2"),
+    _base("air_density_kg_m3", "Air density", "rho_air", "kg/m3", "Eq. (5)",
+          "constants.air_density_kg_m3"),
+)  # fmt: skip
+"""The scenario's constants (their defaults are the schema's)."""
 
 
 def _parameters_in_order() -> dict[str, Parameter]:

@@ -29,8 +29,23 @@ def _holder(vehicle: Vehicle, model: reg.Model):
     return obj
 
 
-def resolve_vehicle(vehicle: Vehicle) -> VehicleInputs:
-    """Every number the engine reads from a vehicle, and its models."""
+def field_heads(models: dict[str, reg.Model]) -> dict[str, str]:
+    """The top-level YAML key each parameter of a vehicle with ``models`` sits under."""
+    heads = {"fuel_density_kg_m3": "fuel", "gcv_mj_kg": "fuel"}
+    for model in models.values():
+        head = model.field_prefix.split(".")[0]
+        heads |= {p.name: head or p.name for p in model.parameters}
+    return heads
+
+
+def resolve_vehicle(
+    vehicle: Vehicle, parent: str | None = None, own_keys: frozenset[str] = frozenset()
+) -> VehicleInputs:
+    """Every number the engine reads from a vehicle, and its models.
+
+    ``parent`` is the vehicle it inherits from and ``own_keys`` the top-level keys
+    it gives itself: its other parameters are marked inherited.
+    """
     models = vehicle_models(vehicle)
     base = {
         "engine_efficiency": vehicle.engine_efficiency,
@@ -45,6 +60,10 @@ def resolve_vehicle(vehicle: Vehicle) -> VehicleInputs:
         out.update((p.name, getattr(holder, p.name)) for p in model.parameters)
         if aspect == "road_terms":
             out.update(base)
+    heads = field_heads(models)
+    inherited = (
+        frozenset(n for n in out if heads.get(n, n) not in own_keys) if parent else frozenset()
+    )
     return VehicleInputs(
         vehicle.id,
         vehicle.name,
@@ -52,6 +71,8 @@ def resolve_vehicle(vehicle: Vehicle) -> VehicleInputs:
         models,
         vehicle.fuel.name,
         vehicle.fuel.source,
+        parent,
+        inherited,
     )
 
 

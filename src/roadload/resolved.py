@@ -26,6 +26,11 @@ class VehicleInputs:
     """Its model of each aspect (a road-load model replaces the rolling-resistance one)."""
     fuel_name: str
     fuel_source: str
+    parent: str | None = None
+    """The id of the vehicle it ``inherits:`` from, or None."""
+    inherited: frozenset[str] = frozenset()
+    """Its parameters that come from the parent unchanged (the scenario does not give
+    them for this vehicle); the others are its own."""
 
     def rows(self) -> list[tuple[Parameter, float]]:
         """Its parameters with their labels, in the order the reports list them."""

@@ -88,7 +88,9 @@ class ScenarioResult:
 
 def run_scenario(scenario: Scenario) -> ScenarioResult:
     """Compute the per-interval table and the summaries of every vehicle x cycle."""
-    vehicles = {v.id: resolve_vehicle(v) for v in scenario.vehicles}
+    vehicles = {
+        v.id: resolve_vehicle(v, *scenario.inheritance.get(v.id, ())) for v in scenario.vehicles
+    }
     constants = constant_parameters(scenario.constants)
     tables = {}
     summary_rows, phase_rows = [], []

@@ -71,6 +71,7 @@ class Scenario:
         base_dir: Path | None = None,
         studies: Sequence[tuple[int, Study]] = (),
         study_errors: Sequence[StudyFailure] = (),
+        inheritance: Mapping[str, tuple[str, frozenset[str]]] | None = None,
     ):
         fields = {
             "spec": spec,
@@ -92,6 +93,8 @@ class Scenario:
             "studies": tuple(studies),
             # the studies that failed validation (the rest still runs)
             "study_errors": tuple(study_errors),
+            # by vehicle id: the vehicle it inherits from and the keys it gives itself
+            "inheritance": dict(inheritance or {}),
         }
         for name, value in fields.items():
             object.__setattr__(self, name, value)
@@ -434,6 +437,7 @@ def parse_scenario(
         base = path.parent if path is not None else Path.cwd()
     raw, text = _raw_and_text(source, path)
     spec = _validated(raw, path)
+    inheritance = inheritance_of(raw["vehicles"])
     loaded = [_load_cycle(entry, i, base, path) for i, entry in enumerate(spec.cycles)]
     loaded = _tell_apart(list(spec.cycles), loaded, base)
     names = [c.name for c in loaded]
@@ -446,7 +450,17 @@ def parse_scenario(
     if problems:
         raise ScenarioError(path, problems)
     studies, failures = _validate_studies(spec.studies, path)
-    return Scenario(spec, loaded, path, text, base, studies, failures)
+    return Scenario(spec, loaded, path, text, base, studies, failures, inheritance)
+
+
+def inheritance_of(raw_vehicles: list) -> dict[str, tuple[str, frozenset[str]]]:
+    """By vehicle id, the vehicle it inherits from and the top-level keys it gives
+    itself (``inherits:`` as written, before it is resolved)."""
+    return {
+        v["id"]: (v["inherits"], frozenset(v) - {"id", "name", "inherits"})
+        for v in raw_vehicles
+        if isinstance(v, dict) and isinstance(v.get("inherits"), str)
+    }
 
 
 def _raw_and_text(source, path: Path | None) -> tuple[Any, str]:
