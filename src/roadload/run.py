@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections import OrderedDict
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 
 import pandas as pd
@@ -26,13 +28,60 @@ from .summary import (
 )
 
 
+class Tables(Mapping):
+    """The per-interval tables of a run by (vehicle id, cycle name), computed when read.
+
+    The engine takes about a millisecond per vehicle and cycle, while a table of
+    WLTC holds half a megabyte: a run keeps the few tables read last (:data:`KEEP`)
+    rather than all of them, so its memory does not grow with the number of
+    vehicles. The same engine computes them as for the summaries, so a table
+    read twice is the same to the bit.
+    """
+
+    KEEP = 4
+
+    def __init__(self, cycles, vehicles: dict[str, VehicleInputs], constants: dict[str, float]):
+        self._cycles = {c.name: c for c in cycles}
+        self._vehicles = vehicles
+        self._constants = constants
+        self._keys = [(v, c) for v in vehicles for c in self._cycles]
+        self._known = set(self._keys)
+        self._kept: OrderedDict[tuple[str, str], pd.DataFrame] = OrderedDict()
+
+    def __getitem__(self, key: tuple[str, str]) -> pd.DataFrame:
+        if key not in self._known:
+            raise KeyError(key)
+        if key in self._kept:
+            self._kept.move_to_end(key)
+            return self._kept[key]
+        vehicle_id, cycle_name = key
+        cycle = self._cycles[cycle_name]
+        table = frame(cycle, interval_arrays(cycle, self._vehicles[vehicle_id], self._constants))
+        self._kept[key] = table
+        while len(self._kept) > self.KEEP:
+            self._kept.popitem(last=False)
+        return table
+
+    def __iter__(self) -> Iterator[tuple[str, str]]:
+        return iter(self._keys)
+
+    def __len__(self) -> int:
+        return len(self._keys)
+
+    def __contains__(self, key) -> bool:
+        return key in self._known
+
+    def __getstate__(self):
+        return {**self.__dict__, "_kept": OrderedDict()}  # recomputed, not sent
+
+
 @dataclass
 class ScenarioResult:
     """What a run produces; exporters write it, nothing here touches files."""
 
     scenario: Scenario
-    tables: dict[tuple[str, str], pd.DataFrame]
-    """Per-interval table by (vehicle id, cycle name)."""
+    tables: Mapping[tuple[str, str], pd.DataFrame]
+    """Per-interval table by (vehicle id, cycle name) (:class:`Tables`: computed when read)."""
     summary: pd.DataFrame
     """One row per vehicle and cycle (:data:`SUMMARY_COLUMNS` + references)."""
     phases: pd.DataFrame
@@ -92,12 +141,11 @@ def run_scenario(scenario: Scenario) -> ScenarioResult:
         v.id: resolve_vehicle(v, *scenario.inheritance.get(v.id, ())) for v in scenario.vehicles
     }
     constants = constant_parameters(scenario.constants)
-    tables = {}
+    tables = Tables(scenario.cycles, vehicles, constants)
     summary_rows, phase_rows = [], []
     for vehicle in vehicles.values():
         for cycle in scenario.cycles:
-            table = frame(cycle, interval_arrays(cycle, vehicle, constants))
-            tables[(vehicle.id, cycle.name)] = table
+            table = tables[(vehicle.id, cycle.name)]
             head = {"scenario": scenario.id, "vehicle": vehicle.id, "cycle": cycle.name}
             figures = totals(table)
             ref = reference_figures(figures, scenario.reference(vehicle.id, cycle.name))

@@ -7,6 +7,7 @@ import math
 from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ..naming import safe_name
@@ -31,15 +32,28 @@ def _cells(column: pd.Series) -> list[str] | None:
     kind = column.dtype.kind
     if kind == "f":
         # numpy's and Python's shortest round-trip forms agree; NaN is an empty cell
-        return ["" if v != v else repr(v) for v in column.to_numpy().tolist()]
+        values = column.to_numpy()
+        if not np.isnan(values).any():
+            return list(map(repr, values.tolist()))  # map: no per-cell test (2x faster)
+        return ["" if v != v else repr(v) for v in values.tolist()]
     if kind in "iu":
-        return [repr(v) for v in column.to_numpy().tolist()]
-    if kind == "O" or isinstance(column.dtype, pd.CategoricalDtype):
-        values = column.astype(object).tolist()
-        if not all(v is None or v != v or (isinstance(v, str) and "\r" not in v) for v in values):
-            return None  # a carriage return is quoted or not by Python version: pandas decides
-        return ["" if v is None or v != v else _quoted(v) for v in values]
+        return list(map(repr, column.to_numpy().tolist()))
+    if isinstance(column.dtype, pd.CategoricalDtype):
+        cells = _text_cells(list(column.cat.categories))
+        if cells is None:
+            return None
+        lookup = np.array([*cells, ""], dtype=object)  # code -1 (missing) is the last
+        return lookup[column.cat.codes.to_numpy()].tolist()
+    if kind == "O":
+        return _text_cells(column.tolist())
     return None
+
+
+def _text_cells(values: list) -> list[str] | None:
+    """Text cells quoted as the csv module quotes them; None where pandas must decide."""
+    if not all(v is None or v != v or (isinstance(v, str) and "\r" not in v) for v in values):
+        return None  # a carriage return is quoted or not by Python version: pandas decides
+    return ["" if v is None or v != v else _quoted(v) for v in values]
 
 
 CSV_CHUNK_ROWS = 20_000
@@ -73,7 +87,7 @@ def csv_chunks(df: pd.DataFrame) -> Iterator[str]:
         if any(c is None for c in columns):  # a value that only pandas writes right
             yield _pandas_csv(part).split("\n", 1)[1]
             continue
-        yield "".join(",".join(row) + "\n" for row in zip(*columns, strict=True))
+        yield "\n".join(map(",".join, zip(*columns, strict=True))) + "\n"
 
 
 def csv_text(df: pd.DataFrame) -> str:
