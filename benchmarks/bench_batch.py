@@ -21,13 +21,26 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def one_run(jobs: int) -> tuple[float, float]:
+ONE_CORE = """
+import sys
+from roadload.cli import main
+from roadload.exporters import pdf
+pdf.single_process()
+sys.argv = ["report", *sys.argv[1:]]
+main()
+"""
+"""``report`` with the PDF's figures drawn in this process too: a one-core baseline
+(``-j 1`` alone draws a PDF's figures in two processes)."""
+
+
+def one_run(jobs: int, one_core: bool = False) -> tuple[float, float]:
     """Wall time [s] and the largest process's peak RSS [MiB] of one batch."""
     with tempfile.TemporaryDirectory() as out:
-        cmd = [sys.executable, "-m", "roadload", str(ROOT / "scenarios"), "-o", out, "-q"]
+        args = [str(ROOT / "scenarios"), "-o", out, "-q", "-j", str(jobs)]
+        cmd = [sys.executable, "-c", ONE_CORE] if one_core else [sys.executable, "-m", "roadload"]
         env = {**os.environ, "PYTHONWARNINGS": "ignore"}
         start = time.perf_counter()
-        pid = subprocess.Popen([*cmd, "-j", str(jobs)], env=env).pid
+        pid = subprocess.Popen([*cmd, *args], env=env).pid
         _, status, usage = os.wait4(pid, 0)
         wall = time.perf_counter() - start
         if os.waitstatus_to_exitcode(status) != 0:
@@ -38,17 +51,23 @@ def one_run(jobs: int) -> tuple[float, float]:
         return wall, max(usage.ru_maxrss / 1024, children)
 
 
+CASES = {"-j 1": (1, False), "-j 2": (2, False), "-j 1, one core": (1, True)}
+
+
 def main(rounds: int = 3) -> None:
-    times: dict[int, list[float]] = {1: [], 2: []}
-    rss: dict[int, list[float]] = {1: [], 2: []}
+    times: dict[str, list[float]] = {k: [] for k in CASES}
     for r in range(rounds):
-        for jobs in (1, 2) if r % 2 == 0 else (2, 1):
-            wall, peak = one_run(jobs)
-            times[jobs].append(wall)
-            rss[jobs].append(peak)
-            print(f"round {r + 1}: -j {jobs}: {wall:6.1f} s, peak RSS {peak:5.0f} MiB", flush=True)
-    m1, m2 = statistics.median(times[1]), statistics.median(times[2])
-    print(f"median -j 1: {m1:.1f} s, -j 2: {m2:.1f} s, speed-up {m1 / m2:.2f}x (target 1.8x)")
+        order = list(CASES) if r % 2 == 0 else list(reversed(CASES))
+        for case in order:
+            wall, peak = one_run(*CASES[case])
+            times[case].append(wall)
+            print(f"round {r + 1}: {case}: {wall:6.1f} s, peak RSS {peak:5.0f} MiB", flush=True)
+    m = {k: statistics.median(v) for k, v in times.items()}
+    print(
+        f"median -j 1: {m['-j 1']:.1f} s, -j 2: {m['-j 2']:.1f} s, speed-up "
+        f"{m['-j 1'] / m['-j 2']:.2f}x (target 1.8x); against one core "
+        f"({m['-j 1, one core']:.1f} s): {m['-j 1, one core'] / m['-j 2']:.2f}x"
+    )
 
 
 if __name__ == "__main__":
