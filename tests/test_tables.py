@@ -134,3 +134,25 @@ def test_csv_is_written_a_chunk_at_a_time_with_the_same_bytes(tmp_path, monkeypa
     assert csv_text(df) == expected
     tables.write_csv(tmp_path / "t.csv", df)
     assert (tmp_path / "t.csv").read_bytes() == expected.encode("utf-8")
+
+
+def test_tables_written_by_forked_workers_are_the_same_bytes(tmp_path, monkeypatch):
+    """Short tables are written by the workers themselves, long ones formatted by them in
+    chunks: both give the bytes one process writes (small limits force both paths)."""
+    import roadload
+    from conftest import SCENARIOS, tree
+    from roadload.exporters import tables as tables_mod
+
+    result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "hill_variants.yaml"))
+    monkeypatch.setattr(tables_mod, "WORKERS", 1)
+    tables_mod.write_interval_tables(result, tmp_path / "one")
+    monkeypatch.setattr(tables_mod, "WORKERS", 2)
+    monkeypatch.setattr(tables_mod, "PARALLEL_MIN_CELLS", 0)
+    monkeypatch.setattr(tables_mod, "CSV_CHUNK_ROWS", 400)  # WLTC (1801 rows) is long now
+    tables_mod.write_interval_tables(result, tmp_path / "two")
+    monkeypatch.setattr(tables_mod, "CSV_CHUNK_ROWS", 20_000)  # every table is short
+    tables_mod.write_interval_tables(result, tmp_path / "three")
+    one = tree(tmp_path / "one")
+    assert len(one) == 8
+    assert tree(tmp_path / "two") == one
+    assert tree(tmp_path / "three") == one

@@ -52,6 +52,7 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
         "per-interval tables, summaries and studies as CSV, with summary.json",
         "roadload.exporters.tables",
         "write_tables",
+        single_process="single_process",
     ),
     OutputFormat(
         "xlsx",

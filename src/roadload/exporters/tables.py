@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import gc
 import json
 import math
+import multiprocessing
 from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -61,6 +64,33 @@ CSV_CHUNK_ROWS = 20_000
 (a 1,000,000-row table formatted whole held 4.5 GB of cell strings)."""
 
 
+def _fast(df: pd.DataFrame) -> bool:
+    """Whether this module's writer handles every column (else pandas writes the table)."""
+    return (
+        len(df.columns) >= 2
+        and df.columns.is_unique
+        and all(isinstance(n, str) for n in df.columns)
+        and all(_cells(df[n].iloc[:0]) is not None for n in df.columns)
+    )
+
+
+def csv_header(df: pd.DataFrame) -> str:
+    """The header line of a table's CSV (see :func:`csv_chunks`)."""
+    if not _fast(df):
+        return _pandas_csv(df.iloc[:0])
+    return ",".join(_quoted(n) for n in df.columns) + "\n"
+
+
+def csv_body(part: pd.DataFrame) -> str:
+    """The CSV lines of some rows of a table, without the header (see :func:`csv_chunks`)."""
+    if not _fast(part):
+        return _pandas_csv(part).split("\n", 1)[1]
+    columns = [_cells(part[n]) for n in part.columns]
+    if any(c is None for c in columns):  # a value that only pandas writes right
+        return _pandas_csv(part).split("\n", 1)[1]
+    return "\n".join(map(",".join, zip(*columns, strict=True))) + "\n"
+
+
 def csv_chunks(df: pd.DataFrame) -> Iterator[str]:
     """A table's CSV text in pieces of at most :data:`CSV_CHUNK_ROWS` rows (header first).
 
@@ -71,23 +101,12 @@ def csv_chunks(df: pd.DataFrame) -> Iterator[str]:
     column of any other dtype (or a table of one column, where the csv module
     quotes an empty cell) is left to pandas.
     """
-    fast = (
-        len(df.columns) >= 2
-        and df.columns.is_unique
-        and all(isinstance(n, str) for n in df.columns)
-        and all(_cells(df[n].iloc[:0]) is not None for n in df.columns)
-    )
-    if not fast:
+    if not _fast(df):
         yield _pandas_csv(df)
         return
-    yield ",".join(_quoted(n) for n in df.columns) + "\n"
+    yield csv_header(df)
     for start in range(0, len(df), CSV_CHUNK_ROWS):
-        part = df.iloc[start : start + CSV_CHUNK_ROWS]
-        columns = [_cells(part[n]) for n in df.columns]
-        if any(c is None for c in columns):  # a value that only pandas writes right
-            yield _pandas_csv(part).split("\n", 1)[1]
-            continue
-        yield "\n".join(map(",".join, zip(*columns, strict=True))) + "\n"
+        yield csv_body(df.iloc[start : start + CSV_CHUNK_ROWS])
 
 
 def csv_text(df: pd.DataFrame) -> str:
@@ -116,13 +135,84 @@ def table_path(folder: Path, vehicle_id: str, cycle_name: str) -> Path:
     return folder / safe_name(vehicle_id) / f"{safe_name(cycle_name)}.csv"
 
 
+WORKERS = 2
+"""Processes writing a scenario's per-interval tables (forked from this one; formatting
+the floats is most of the time of a CSV run). 1 inside a pool's worker or a cluster's task,
+which are the parallelism already (:func:`single_process`)."""
+PARALLEL_MIN_CELLS = 2_000_000
+"""Below this many cells a scenario's tables are written here: forking costs more."""
+
+
+def single_process() -> None:
+    """Write the tables in this process (no pool inside a pool's worker)."""
+    global WORKERS
+    WORKERS = 1
+
+
+_FORKED: tuple = ()
+"""What the forked writers read: (result, folder) or (table,): inherited, never sent."""
+
+
+def _write_short(key: tuple[str, str]) -> None:
+    result, folder = _FORKED
+    write_csv(table_path(folder, *key), result.tables[key])
+
+
+def _format_rows(start: int) -> str:
+    (table,) = _FORKED
+    return csv_body(table.iloc[start : start + CSV_CHUNK_ROWS])
+
+
+def _forked_map(function, items, shared: tuple, workers: int):
+    """``map(function, items)`` in forked processes that inherit ``shared`` (in order)."""
+    global _FORKED
+    ctx = multiprocessing.get_context("fork")
+    _FORKED = shared
+    try:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            gc.freeze()  # the children's collections then skip (and do not copy) our pages
+            try:
+                yield from pool.map(function, items, chunksize=8 if len(items) > 64 else 1)
+            finally:
+                gc.unfreeze()
+    finally:
+        _FORKED = ()
+
+
+def write_interval_tables(result: ScenarioResult, folder: Path) -> list[Path]:
+    """``<vehicle>/<cycle>.csv`` of every vehicle and cycle; in :data:`WORKERS` forked
+    processes when the tables are large (the same bytes either way)."""
+    keys = list(result.tables)
+    samples = {name: facts.samples for name, facts in result.cycle_facts.items()}
+    cells = sum(samples.get(c, 0) for _, c in keys) * len(result.summary.columns)
+    parallel = (
+        WORKERS > 1
+        and cells >= PARALLEL_MIN_CELLS
+        and "fork" in multiprocessing.get_all_start_methods()
+    )
+    paths = [table_path(folder, v, c) for v, c in keys]
+    if not parallel:
+        for key, path in zip(keys, paths, strict=True):
+            write_csv(path, result.tables[key])
+        return paths
+    short = [k for k in keys if samples.get(k[1], 0) <= 2 * CSV_CHUNK_ROWS]
+    for _ in _forked_map(_write_short, short, (result, folder), WORKERS):
+        pass  # each worker writes its tables' files itself
+    for key, path in zip(keys, paths, strict=True):
+        if key in short:
+            continue
+        table = result.tables[key]  # a long table: its rows formatted in the workers
+        starts = list(range(0, len(table), CSV_CHUNK_ROWS))
+        with staged_file(path) as tmp, open(tmp, "w", encoding="utf-8", newline="") as fh:
+            fh.write(csv_header(table))
+            for text in _forked_map(_format_rows, starts, (table,), WORKERS):
+                fh.write(text)
+    return paths
+
+
 def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Path]:
     """summary.csv, summary_phases.csv, summary.json and <vehicle>/<cycle>.csv."""
-    written = []
-    for (vehicle_id, cycle_name), table in result.tables.items():
-        path = table_path(folder, vehicle_id, cycle_name)
-        write_csv(path, table)
-        written.append(path)
+    written = write_interval_tables(result, folder)
     for name, df in (("summary.csv", result.summary), ("summary_phases.csv", result.phases)):
         write_csv(folder / name, df)
         written.append(folder / name)
