@@ -132,14 +132,14 @@ def test_a_column_the_engine_computes_otherwise_is_found(every_model_result):
     """The engine computed a column some other way: the check names the column."""
     result = every_model_result
     key = next(iter(result.tables))
-    original = result.tables[key]
-    changed = original.copy()
+    tables = result.tables
+    changed = tables[key].copy()
     changed["force_aero_n"] = changed["force_aero_n"] * 1.01
-    result.tables[key] = changed
+    result.tables = {**tables, key: changed}
     try:
         bad = column_mismatches(result, *key)
     finally:
-        result.tables[key] = original
+        result.tables = tables
     assert bad and all("force_aero_n" in b for b in bad), bad
 
 
