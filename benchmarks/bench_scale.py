@@ -5,7 +5,8 @@
 Each case runs ``report`` in a fresh process (start-up included) and prints its
 wall time and the peak resident memory of that process (``ru_maxrss`` of the
 child), as a Markdown table. Issue 13's targets: 1,000 vehicles x WLTC ``-f csv``
-under 20 s and 400 MiB; a 1,000,000-sample cycle under 8 s and 500 MiB.
+under 20 s and 400 MiB; a 1,000,000-sample cycle under 8 s and 500 MiB; 200 small
+scenario files under 1 s of overhead each.
 """
 
 from __future__ import annotations
@@ -51,6 +52,18 @@ def long_cycle(folder: Path, samples: int) -> Path:
     return path
 
 
+def many_files(folder: Path, n: int) -> Path:
+    """``n`` small scenario files (one vehicle on NEDC) in one folder."""
+    files = folder / "many_files"
+    files.mkdir()
+    for i in range(n):
+        text = f"scenario: small-{i:03d}\ncycles: [nedc]\nvehicles:\n" + VEHICLE.format(
+            i=i, mass=1200
+        )
+        (files / f"s{i:03d}.yaml").write_text(text)
+    return files
+
+
 def run(scenario: Path, out: Path, formats: list[str]) -> tuple[float, float]:
     """Wall seconds and peak RSS [MiB] of one ``report`` process."""
     argv = ["report", "-q", "-j", "1", "-o", str(out), str(scenario)]
@@ -87,6 +100,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicles", type=int, default=1000)
     parser.add_argument("--samples", type=int, default=1_000_000)
+    parser.add_argument("--files", type=int, default=200)
     parser.add_argument("-f", "--format", action="append", default=None)
     args = parser.parse_args()
     formats = args.format or ["csv"]
@@ -95,6 +109,7 @@ def main() -> None:
         cases = [
             (f"{args.vehicles} vehicles x WLTC", many_vehicles(folder, args.vehicles)),
             (f"{args.samples:,}-sample cycle", long_cycle(folder, args.samples)),
+            (f"{args.files} small scenario files", many_files(folder, args.files)),
         ]
         print(f"| case (-f {' -f '.join(formats)}) | wall [s] | peak RSS [MiB] |")
         print("|---|---|---|")
