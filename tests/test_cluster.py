@@ -333,3 +333,36 @@ def test_a_run_that_failed_on_a_worker_is_passed_on_by_every_export(tmp_path):
     assert cluster_mod.export_task(failed, "csv", context, str(tmp_path), "gone.yaml", False) is (
         failed
     )
+
+
+SWEEP = """
+studies:
+  - {id: big-sweep, kind: sweep, field: mass_kg, values: {from: 1000, to: 1999, step: 1}}
+"""
+
+
+def test_a_large_sweep_is_spread_over_the_workers_and_gives_the_same_bits(
+    cluster, tmp_path, monkeypatch
+):
+    """1,000 values in chunks of 150 (the limit lowered for the test): 7 tasks on the
+    workers; the study's files equal a local run's byte for byte."""
+    local, client = cluster
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", EPOCH)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cluster_mod, "SWEEP_CHUNK_VALUES", 150)
+    path = tmp_path / "sweep.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]", extra=SWEEP))
+    serial = run("sweep.yaml", "-o", "j1", "-j", "1", "-f", "csv", "-q")
+    before = set(client.run_on_scheduler(lambda dask_scheduler: list(dask_scheduler.tasks)))
+    remote = run(
+        "sweep.yaml", "-o", "dask", "-f", "csv", "-q", "--scheduler", local.scheduler_address
+    )
+    assert remote.exit_code == serial.exit_code == 0, remote.stderr
+    assert tree(tmp_path / "dask" / "test") == tree(tmp_path / "j1" / "test")
+    table = (tmp_path / "dask" / "test" / "studies" / "big-sweep.csv").read_text()
+    assert table.count("\n") == 1 + 1000
+    log = client.run_on_scheduler(
+        lambda dask_scheduler: [k for k, *_ in dask_scheduler.transition_log]
+    )
+    chunks = {str(k) for k in log if "sweep_chunk" in str(k)} - {str(k) for k in before}
+    assert len(chunks) == 7, sorted(chunks)

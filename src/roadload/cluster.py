@@ -60,6 +60,7 @@ from .report import build_files, commit_files, open_report_folder, scenario_cont
 from .reportdir import ReportFolder
 from .run import run_scenario
 from .scenario import Scenario, load_scenario
+from .studies import sweep
 
 INSTALL_HINT = "pip install 'roadload[cluster]'"
 CONNECT_TIMEOUT_S = 10.0
@@ -168,9 +169,38 @@ def _check_inputs(scenario, given: str, digests: Sequence[str]) -> None:
             )
 
 
-def run_task(cwd: str, given: str, digests: Sequence[str], debug: bool):
+SWEEP_CHUNK_VALUES = 100_000
+"""A sweep with more values than this is evaluated on the cluster's workers, this many
+values per task (a worker's memory then holds one chunk of the sweep at a time)."""
+
+
+def _cluster_map(function: Callable, args: list[tuple]) -> list:
+    """The chunks of a sweep as tasks of the cluster (from within a task: it secedes)."""
+    from distributed import worker_client
+
+    # the run task holds this process's one-task lock; while it waits for its chunks,
+    # another task may have the process (and its working folder), then it takes it back
+    here = os.getcwd()
+    _ONE_TASK.release()
+    try:
+        with worker_client() as client:
+            return client.gather(client.map(function, *zip(*args, strict=True), pure=False))
+    finally:
+        _ONE_TASK.acquire()
+        os.chdir(here)
+
+
+def run_task(
+    cwd: str,
+    given: str,
+    digests: Sequence[str],
+    debug: bool,
+    sweep_chunk_values: int = SWEEP_CHUNK_VALUES,
+):
     """Load and run the scenario file ``given`` (as the client was given it, in the client's
-    working folder ``cwd``); its result, or a _Failed."""
+    working folder ``cwd``); its result, or a _Failed. A sweep longer than
+    ``sweep_chunk_values`` is spread over the cluster in chunks of that many values."""
+    token = sweep.CHUNK_MAPPER.set((_cluster_map, sweep_chunk_values))
     try:
         with _in_client_folder(cwd, given):
             if not Path(given).is_file():
@@ -183,6 +213,8 @@ def run_task(cwd: str, given: str, digests: Sequence[str], debug: bool):
             return run_scenario(scenario)
     except Exception as exc:
         return _Failed(error_lines(given, exc, debug))
+    finally:
+        sweep.CHUNK_MAPPER.reset(token)
 
 
 def export_task(result, fmt: str, context: dict, cwd: str, given: str, debug: bool):
@@ -300,7 +332,9 @@ class _ClusterBatch:
         self.stage(i, "engine")
         given, debug, cwd = str(outcome.path), self.options.debug, os.getcwd()
         digests = [item["sha256"] for item in context["inputs"]]
-        run = self.client.submit(run_task, cwd, given, digests, debug, pure=False)
+        run = self.client.submit(
+            run_task, cwd, given, digests, debug, SWEEP_CHUNK_VALUES, pure=False
+        )
         exports = [
             self.client.submit(export_task, run, fmt, context, cwd, given, debug, pure=False)
             for fmt in self.options.formats

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from contextvars import ContextVar
+
 import numpy as np
 import pandas as pd
 
@@ -26,10 +29,39 @@ def _figures_frame(figures: dict, n: int) -> dict:
     return {k: np.broadcast_to(np.asarray(v, dtype=float), (n,)) for k, v in figures.items()}
 
 
+ChunkMapper = Callable[[Callable, list[tuple]], list]
+"""``mapper(function, [args, ...])`` -> ``[function(*args), ...]``, in order, anywhere."""
+
+CHUNK_MAPPER: ContextVar[tuple[ChunkMapper, int] | None] = ContextVar("chunk_mapper", default=None)
+"""Where a large sweep's values are evaluated: (a mapper, the values per chunk), or None
+for here. A cluster's run task sets it so that a sweep of millions of variants is
+spread over the cluster's workers, each holding one chunk at a time."""
+
+
+def sweep_chunk(cycle, vehicle, constants, parameter, values) -> tuple[dict, np.ndarray]:
+    """The column sums and largest wheel force of some of a sweep's values (a chunk)."""
+    return sweep_sums(cycle, vehicle, constants, parameter, values)
+
+
 def sweep_rows(cycle, vehicle, constants, parameter, values) -> dict[str, np.ndarray]:
-    """Summary figures of a vehicle on a cycle for every value of a parameter (vectorised)."""
-    sums, fmax = sweep_sums(cycle, vehicle, constants, parameter, values)
-    return figures_from_sums(sums, fmax)
+    """Summary figures of a vehicle on a cycle for every value of a parameter (vectorised).
+
+    Each variant is computed on its own, so a sweep split into chunks (where
+    :data:`CHUNK_MAPPER` says) gives the same bits as one evaluated whole.
+    """
+    values = np.asarray(values, dtype=float)
+    where = CHUNK_MAPPER.get()
+    if where is None or values.size <= where[1]:
+        sums, fmax = sweep_sums(cycle, vehicle, constants, parameter, values)
+        return figures_from_sums(sums, fmax)
+    mapper, per_chunk = where
+    args = [
+        (cycle, vehicle, constants, parameter, values[lo : lo + per_chunk])
+        for lo in range(0, values.size, per_chunk)
+    ]
+    parts = mapper(sweep_chunk, args)
+    sums = {name: np.concatenate([p[0][name] for p in parts]) for name in parts[0][0]}
+    return figures_from_sums(sums, np.concatenate([p[1] for p in parts]))
 
 
 def _derived(field: str, values: np.ndarray) -> dict[str, np.ndarray]:
