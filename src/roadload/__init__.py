@@ -11,7 +11,14 @@ The library API, which the ``report`` command is a thin layer over::
     roadload.write_report(result, "reports")
 """
 
-from .cycles import Cycle, Phase, cycle_from_breakpoints, load_builtin, read_cycle_file
+from .cycles import (
+    Cycle,
+    Phase,
+    cycle_from_breakpoints,
+    cycle_from_frame,
+    load_builtin,
+    read_cycle_file,
+)
 from .engine import interval_table
 from .errors import CycleError, RoadloadError, ScenarioError, UnknownResultError
 from .report import write_report
@@ -37,6 +44,7 @@ __all__ = [
     "Vehicle",
     "__version__",
     "cycle_from_breakpoints",
+    "cycle_from_frame",
     "field_limits",
     "interval_table",
     "load_builtin",

@@ -435,10 +435,22 @@ def parse_scenario(
         base = Path(base_dir)
     else:
         base = path.parent if path is not None else Path.cwd()
+    source, given = _python_cycles(source)
     raw, text = _raw_and_text(source, path)
+    if given:
+        text = (
+            "".join(
+                f"# cycles[{i}] ({c.name}): given in Python, {c.time_s.size} samples\n"
+                for i, c in given.items()
+            )
+            + text
+        )
     spec = _validated(raw, path)
     inheritance = inheritance_of(raw["vehicles"])
-    loaded = [_load_cycle(entry, i, base, path) for i, entry in enumerate(spec.cycles)]
+    loaded = [
+        given[i] if i in given else _load_cycle(entry, i, base, path)
+        for i, entry in enumerate(spec.cycles)
+    ]
     loaded = _tell_apart(list(spec.cycles), loaded, base)
     names = [c.name for c in loaded]
     problems = _cycle_name_problems(spec, loaded) + _reference_problems(spec, names)
@@ -451,6 +463,19 @@ def parse_scenario(
         raise ScenarioError(path, problems)
     studies, failures = _validate_studies(spec.studies, path)
     return Scenario(spec, loaded, path, text, base, studies, failures, inheritance)
+
+
+def _python_cycles(source):
+    """A mapping's cycles given as :class:`~roadload.cycles.Cycle` objects (a notebook's,
+    from ``cycle_from_frame``), each replaced by its name for validation, by index."""
+    if not isinstance(source, Mapping) or not isinstance(source.get("cycles"), list | tuple):
+        return source, {}
+    given = {i: c for i, c in enumerate(source["cycles"]) if isinstance(c, cyc.Cycle)}
+    if not given:
+        return source, {}
+    cycles = [{"name": c.name, "file": "<python>"} if i in given else c
+              for i, c in enumerate(source["cycles"])]  # fmt: skip
+    return {**source, "cycles": cycles}, given
 
 
 def inheritance_of(raw_vehicles: list) -> dict[str, tuple[str, frozenset[str]]]:

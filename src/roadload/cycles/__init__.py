@@ -29,6 +29,7 @@ from .files import (
     MIN_FILE_LIMIT_BYTES,
     XLSX_BYTES_PER_SAMPLE,
     clear_cycle_cache,
+    cycle_from_frame,
     grade_from_elevation,
     max_file_bytes,
     read_cycle_file,
@@ -67,6 +68,7 @@ from .trace import (
 )
 
 __all__ = [
+    "cycle_from_frame",
     "CACHE_FILE_BYTES",
     "CACHE_SAMPLES",
     "CSV_BYTES_PER_SAMPLE",

@@ -22,8 +22,8 @@ import numpy as np
 from ..errors import CycleError
 from ..inputs import check_regular_file
 from ..units import SPEED_UNITS_TO_KMH, speed_m_s_from_kmh
-from .header import ELEVATION_COLUMN, GRADE_COLUMNS, SPEED_COLUMNS, TIME_COLUMN
-from .tables import read_table
+from .header import ELEVATION_COLUMN, GRADE_COLUMNS, SPEED_COLUMNS, TIME_COLUMN, header_columns
+from .tables import Table, read_table
 from .trace import (
     DEFAULT_MAX_SAMPLES,
     MAX_GRADE,
@@ -262,7 +262,15 @@ def _read_cycle_file(request: _Request, **meta) -> Cycle:
     table = read_table(
         path, opened, request.sheet, request.ignore_columns, max_samples, request.show_content
     )
+    meta.setdefault("input_files", (path,))
+    return cycle_from_table(table, request.name or path.stem, path, request, **meta)
+
+
+def cycle_from_table(table: Table, name: str, path: Path, request: _Request, **meta) -> Cycle:
+    """The cycle of a file's (or a DataFrame's) used columns: speed to km/h, the grade
+    from its column or the elevations, breakpoints resampled; ``path`` names it in errors."""
     cols, data, rownums = table.columns, table.data, table.rownums
+    max_samples = request.max_samples
     if rownums.size < 2:
         raise CycleError(path, None, f"a cycle needs at least 2 rows of data, found {rownums.size}")
     unit = SPEED_COLUMNS[cols.speed]
@@ -276,9 +284,7 @@ def _read_cycle_file(request: _Request, **meta) -> Cycle:
         grade = data[cols.grade] * GRADE_COLUMNS[cols.grade]
         _check_grade(grade, rownums, path, cols.grade)
     meta.setdefault("speed_unit", unit)
-    meta.setdefault("input_files", (path,))
     meta.setdefault("grade_column", cols.grade)
-    name = request.name or path.stem
     if request.breakpoints:
         if grade is not None and np.any(grade != 0):
             raise CycleError(path, None, "a breakpoint cycle cannot carry a grade column")
@@ -293,3 +299,46 @@ def _read_cycle_file(request: _Request, **meta) -> Cycle:
             **meta,
         )
     return make_cycle(name, time_s, speed_kmh, grade, phases=request.phases, path=path, **meta)
+
+
+def cycle_from_frame(
+    frame,
+    name: str,
+    phases: Sequence[Phase] = (),
+    ignore_columns: Sequence[str] = (),
+    max_samples: int = DEFAULT_MAX_SAMPLES,
+    **meta,
+) -> Cycle:
+    """A cycle from a pandas DataFrame (or a mapping of columns) in a notebook, no file.
+
+    The columns are a cycle file's (``time_s``; one of ``speed_kmh``, ``speed_m_s``,
+    ``speed_mph``; optionally ``grade``, ``grade_pct`` or ``elevation_m``), checked as
+    a file's are: every column used, listed in ``ignore_columns``, or refused; rows
+    are numbered from 1 in messages, which name the cycle ``<frame NAME>``.
+    """
+    path = Path(f"<frame {name}>")
+    columns = {str(k): v for k, v in dict(frame).items()}
+    header = list(columns)
+    cols = header_columns(header, path, list(ignore_columns), True)
+    data = {}
+    for n in cols.index:
+        try:
+            values = np.asarray(columns[n], dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise CycleError(path, n, f"must hold numbers ({exc})") from None
+        if values.ndim != 1:
+            raise CycleError(path, n, "must be one column of numbers")
+        if values.size > max_samples:
+            raise CycleError(path, n, f"has {values.size:,} rows, more than {max_samples:,}")
+        data[n] = values
+    if len({v.size for v in data.values()}) > 1:
+        raise CycleError(path, None, "the columns must be of one length")
+    if not all(np.isfinite(v).all() for v in data.values()):
+        raise CycleError(path, None, "every value must be a finite number (no NaN)")
+    size = next(iter(data.values())).size
+    table = Table(cols, data, np.arange(1, size + 1))
+    request = _Request(
+        path, name, tuple(phases), None, False, 1.0, tuple(ignore_columns), max_samples, True
+    )
+    meta.setdefault("title", f"User cycle {name} (given in Python)")
+    return cycle_from_table(table, name, path, request, **meta)
