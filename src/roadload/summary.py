@@ -42,8 +42,14 @@ def figures_from_sums(sums: dict, max_force_wheel_n) -> dict:
 
 def totals(table: pd.DataFrame) -> dict[str, float]:
     """Summary figures of a per-interval table (or of a slice of its rows)."""
-    sums = {c: float(table[c].sum()) for c in SUM_COLUMNS}
-    return figures_from_sums(sums, float(table["force_wheel_n"].max()))
+    return _totals({c: table[c].to_numpy() for c in (*SUM_COLUMNS, "force_wheel_n")})
+
+
+def _totals(columns: dict[str, np.ndarray], rows=slice(None)) -> dict[str, float]:
+    """Summary figures of some rows of the columns (numpy's pairwise sums, as pandas')."""
+    sums = {c: float(columns[c][rows].sum()) for c in SUM_COLUMNS}
+    force = columns["force_wheel_n"][rows]
+    return figures_from_sums(sums, float(force.max()) if force.size else float("nan"))
 
 
 def reference_figures(figures: dict, reference: Reference | None) -> dict:
@@ -73,8 +79,19 @@ def reference_figures(figures: dict, reference: Reference | None) -> dict:
 
 def phase_totals(table: pd.DataFrame, phases) -> list[dict]:
     """Summary figures per phase; the phases' distances and fuels add to the cycle's."""
+    columns = {c: table[c].to_numpy() for c in (*SUM_COLUMNS, "force_wheel_n")}
+    codes = table["phase"].cat.codes.to_numpy()
+    # a cycle's phases follow each other in time, so each holds a run of rows (a slice,
+    # summed as pandas sums the rows a mask picks: the same bits, without the copies)
+    in_order = bool(np.all(np.diff(codes) >= 0))
     rows = []
-    for ph in phases:
-        part = table[table["phase"] == ph.name]
-        rows.append({"phase": ph.name, "start_s": ph.start_s, "end_s": ph.end_s, **totals(part)})
+    for k, ph in enumerate(phases):
+        if in_order:
+            rows_of = slice(
+                int(np.searchsorted(codes, k, "left")), int(np.searchsorted(codes, k, "right"))
+            )
+        else:
+            rows_of = codes == k
+        figures = _totals(columns, rows_of)
+        rows.append({"phase": ph.name, "start_s": ph.start_s, "end_s": ph.end_s, **figures})
     return rows
