@@ -158,9 +158,9 @@ def _write_short(key: tuple[str, str]) -> None:
     write_csv(table_path(folder, *key), result.tables[key])
 
 
-def _format_rows(start: int) -> str:
+def _format_rows(start: int) -> bytes:
     (table,) = _FORKED
-    return csv_body(table.iloc[start : start + CSV_CHUNK_ROWS])
+    return csv_body(table.iloc[start : start + CSV_CHUNK_ROWS]).encode("utf-8")
 
 
 def _forked_map(function, items, shared: tuple, workers: int):
@@ -203,10 +203,10 @@ def write_interval_tables(result: ScenarioResult, folder: Path) -> list[Path]:
             continue
         table = result.tables[key]  # a long table: its rows formatted in the workers
         starts = list(range(0, len(table), CSV_CHUNK_ROWS))
-        with staged_file(path) as tmp, open(tmp, "w", encoding="utf-8", newline="") as fh:
-            fh.write(csv_header(table))
-            for text in _forked_map(_format_rows, starts, (table,), WORKERS):
-                fh.write(text)
+        with staged_file(path) as tmp, open(tmp, "wb") as fh:
+            fh.write(csv_header(table).encode("utf-8"))
+            for data in _forked_map(_format_rows, starts, (table,), WORKERS):
+                fh.write(data)  # encoded in the worker too
     return paths
 
 
