@@ -5,6 +5,7 @@ from __future__ import annotations
 import datetime
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 
@@ -156,8 +157,13 @@ def result():
 
 
 def test_result_table_takes_aliases(result):
-    assert result.table("ref-1200", "wltc") is result.table("ref-1200", "wltc_class3b")
-    assert result.table("ref-1200", "NEDC") is result.tables[("ref-1200", "nedc")]
+    # each read is a reader's own (shallow) copy of the same table
+    pd.testing.assert_frame_equal(
+        result.table("ref-1200", "wltc"), result.table("ref-1200", "wltc_class3b")
+    )
+    pd.testing.assert_frame_equal(
+        result.table("ref-1200", "NEDC"), result.tables[("ref-1200", "nedc")]
+    )
 
 
 def test_result_table_error_lists_what_there_is(result):

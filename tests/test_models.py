@@ -300,3 +300,19 @@ def test_the_pdf_shows_every_models_equations_and_parameters():
         for p in model.parameters:
             assert p.label in html, (model.name, p.name)
         assert model.summary.split(":")[0] in html or model.name in html, model.name
+
+
+def test_speed_quadratic_by_default_is_eq3_and_refuses_an_f_r_out_of_range():
+    scenario = scenario_of({**BASE, "rolling_resistance": {"model": "speed_quadratic"}})
+    f_r = interval_table(WLTC, scenario.vehicles[0])["f_r"].to_numpy()
+    # c0 + (0.01/160) V against 0.01 (1 + V/160): two roundings apart at most
+    np.testing.assert_allclose(f_r, 0.01 * (1 + V_KMH / 160), rtol=4e-16, atol=0)
+    steep = {"model": "speed_quadratic", "c0": 0.5, "c1_per_kmh": 0.001, "c2_per_kmh2": 1e-5}
+    with pytest.raises(roadload.ScenarioError) as err:
+        scenario_of({**BASE, "rolling_resistance": steep})
+    # at 250 km/h: 0.5 + 0.25 + 0.625 = 1.375
+    assert str(err.value) == (
+        "<scenario>: vehicles[0].rolling_resistance: f_r = c0 + c1 V + c2 V^2 is 1.375 at "
+        "250 km/h; it must stay in [0, 1) from 0 to 250 km/h (below 0 the tyres would push "
+        "the car, 1 or more is dragging)"
+    )

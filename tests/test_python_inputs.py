@@ -67,3 +67,63 @@ def test_a_mapping_may_mix_python_cycles_with_built_in_ones():
     assert [c.name for c in scenario.cycles] == ["nedc", "hop"]
     result = roadload.run_scenario(scenario)
     assert result.table("car", "hop")["distance_km"].iloc[-1] == pytest.approx(0.1)
+
+
+@pytest.mark.parametrize(
+    ("columns", "message"),
+    [
+        (
+            {"time_s": [0, 1, 2], "speed_kmh": [0, float("nan"), 0]},
+            "<frame x>: speed_kmh: row 2: nan is not a finite number",
+        ),
+        (
+            {"time_s": [0, 1, 2], "speed_kmh": [0, 1]},
+            "<frame x>: the columns must be of one length, they have time_s 3, speed_kmh 2",
+        ),
+        (
+            {"time_s": [0, 1, 2], "speed_kmh": [True, False, True]},
+            "<frame x>: speed_kmh: holds true/false values, not numbers",
+        ),
+        (
+            {"time_s": [0, 1], 1: [0, 1], "1": [2, 3]},
+            "<frame x>: two columns have the same name once written as text",
+        ),
+    ],
+)
+def test_a_bad_frame_is_refused_naming_the_column_and_row(columns, message):
+    with pytest.raises(CycleError) as err:
+        roadload.cycle_from_frame(columns, "x")
+    assert str(err.value) == message
+
+
+def test_a_run_pickles_without_its_tables_and_a_reader_cannot_change_them():
+    """A cluster sends results between processes (plain pickle, the schema's model classes
+    found by name); a table read and changed stays the reader's."""
+    import pickle
+
+    result = roadload.run_scenario(roadload.parse_scenario({"scenario": "p", "cycles": ["nedc"],
+                                                            "vehicles": [CAR]}))  # fmt: skip
+    copy = pickle.loads(pickle.dumps(result))
+    assert type(copy.scenario.vehicles[0].rolling_resistance) is type(
+        result.scenario.vehicles[0].rolling_resistance
+    )
+    pd.testing.assert_frame_equal(copy.table("car", "nedc"), result.table("car", "nedc"))
+    table = result.table("car", "nedc")
+    table["fuel_l"] = table["fuel_l"] * 2
+    assert result.table("car", "nedc")["fuel_l"].sum() == pytest.approx(
+        result.summary["fuel_l"].iloc[0], rel=1e-12
+    )
+
+
+def test_a_reference_names_a_user_cycle_called_like_a_built_in_alias():
+    frame = pd.DataFrame({"time_s": [0.0, 10.0, 20.0], "speed_kmh": [0.0, 36.0, 0.0]})
+    scenario = roadload.parse_scenario(
+        {
+            "scenario": "alias",
+            "cycles": [roadload.cycle_from_frame(frame, "wltc")],
+            "vehicles": [CAR],
+            "references": [{"vehicle": "car", "cycle": "wltc", "fuel_l_100km": 5.0}],
+        }
+    )
+    row = roadload.run_scenario(scenario).summary.iloc[0]
+    assert (row["cycle"], row["reference_fuel_l_100km"]) == ("wltc", 5.0)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 import roadload
@@ -329,9 +330,18 @@ def test_every_limit_is_enforced_with_the_bound_in_the_message(path, side):
     else:
         relation = "less than or equal to" if limit.high_inclusive else "less than"
     bound = limit.low if side == "low" else limit.high
-    assert (
-        str(err.value) == f"<scenario>: {where}: input should be {relation} {bound} (got {value!r})"
+    assert str(err.value) == (
+        f"<scenario>: {where}: input should be {relation} {as_pydantic_prints(bound)} "
+        f"(got {value!r})"
     )
+
+
+def as_pydantic_prints(bound) -> str:
+    """A bound as pydantic-core writes it: positional where Python would use an exponent
+    (1e-05 is "0.00001")."""
+    if isinstance(bound, float) and bound != 0 and abs(bound) < 1e-4:
+        return np.format_float_positional(bound, trim="-")
+    return f"{bound}"
 
 
 @pytest.mark.parametrize("path", SCHEMA_LIMITS)

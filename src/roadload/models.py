@@ -120,6 +120,9 @@ class Model:
     """Where its parameters sit in a vehicle's YAML ("rolling_resistance.")."""
     replaces: tuple[str, ...] = field(default=())
     """Aspects whose models this one replaces (their columns come from it)."""
+    check: Callable[[dict], str | None] | None = None
+    """A check of its parameters together (each one's range aside): the problem in words,
+    or None. The schema runs it on every vehicle that chooses the model."""
 
     @property
     def key(self) -> tuple[str, str]:
@@ -161,6 +164,27 @@ def _rolling(name, summary, description, parameters, function, args, formula, eq
         field_prefix="rolling_resistance.",
         **kw,
     )
+
+
+CHECK_SPEED_KMH = 250.0
+"""The speeds a speed-dependent f_r is checked over: 0 to this [km/h] (see the limits)."""
+
+
+def _quadratic_f_r_problem(p: dict) -> str | None:
+    """f_r of speed_quadratic out of [0, 1) somewhere from 0 to :data:`CHECK_SPEED_KMH`."""
+    c0, c1, c2 = p["c0"], p["c1_per_kmh"], p["c2_per_kmh2"]
+    speeds = [0.0, CHECK_SPEED_KMH]
+    if c2 != 0 and 0 < -c1 / (2 * c2) < CHECK_SPEED_KMH:
+        speeds.append(-c1 / (2 * c2))  # the parabola's vertex
+    for v in speeds:
+        f_r = eq.rolling_resistance_coefficient_speed_quadratic(v, c0, c1, c2)
+        if not 0 <= f_r < 1:
+            return (
+                f"f_r = c0 + c1 V + c2 V^2 is {f_r:.4g} at {v:.4g} km/h; it must stay in "
+                f"[0, 1) from 0 to {CHECK_SPEED_KMH:g} km/h (below 0 the tyres would push "
+                "the car, 1 or more is dragging)"
+            )
+    return None
 
 
 ROLLING_RESISTANCE: tuple[Model, ...] = (
@@ -222,7 +246,7 @@ ROLLING_RESISTANCE: tuple[Model, ...] = (
         "speed_quadratic",
         "f_r = c0 + c1 V + c2 V^2",
         "The rolling resistance coefficient quadratic in the speed in km/h: the general "
-        "form of Eq. (3), which is c0 = 0.01, c1 = 0.01/160 per km/h, c2 = 0.",
+        "form of Eq. (3), which is c0 = 0.01, c1 = 0.01/160 per km/h, c2 = 0 (the defaults).",
         (
             Parameter(
                 "c0",
@@ -233,6 +257,7 @@ ROLLING_RESISTANCE: tuple[Model, ...] = (
                 Limit(
                     0, 1, "-", "as f_r: 1 or more is dragging, not rolling", high_inclusive=False
                 ),
+                eq.SPEED_LINEAR_BASE,
             ),
             Parameter(
                 "c1_per_kmh",
@@ -240,9 +265,8 @@ ROLLING_RESISTANCE: tuple[Model, ...] = (
                 "c_1",
                 "1/(km/h)",
                 "Eq. (RQ)",
-                Limit(
-                    -0.001, 0.001, "1/(km/h)", "0.001 adds 0.1 to f_r at 100 km/h (Eq. 3: 6.25e-5)"
-                ),
+                Limit(0, 0.001, "1/(km/h)", "0.001 adds 0.25 to f_r at 250 km/h (Eq. 3: 6.25e-5)"),
+                eq.SPEED_LINEAR_BASE / eq.SPEED_LINEAR_SPEED_KMH,
             ),
             Parameter(
                 "c2_per_kmh2",
@@ -250,9 +274,8 @@ ROLLING_RESISTANCE: tuple[Model, ...] = (
                 "c_2",
                 "1/(km/h)2",
                 "Eq. (RQ)",
-                Limit(
-                    -1e-4, 1e-4, "1/(km/h)2", "1e-4 adds 1 to f_r at 100 km/h, which no tyre does"
-                ),
+                Limit(0, 1e-5, "1/(km/h)2", "1e-5 adds 0.625 to f_r at 250 km/h"),
+                0.0,
             ),
         ),
         eq.rolling_resistance_coefficient_speed_quadratic,
@@ -266,6 +289,7 @@ ROLLING_RESISTANCE: tuple[Model, ...] = (
                 "Eq. (3) is c_0 = 0.01, c_1 = 0.01/160, c_2 = 0.",
             ),
         ),
+        check=_quadratic_f_r_problem,
     ),
     _rolling(
         "constant",

@@ -14,7 +14,13 @@ from .schema import Constants, Vehicle
 
 def vehicle_models(vehicle: Vehicle) -> dict[str, reg.Model]:
     """The vehicle's model of each aspect, road terms first (they may replace others)."""
-    road_terms = reg.get("road_terms", "road_load" if vehicle.road_load is not None else "drag")
+    # a road-terms model with a key of its own (road_load:) is chosen by giving that key
+    given = [
+        m
+        for m in reg.of_aspect("road_terms")
+        if m.field_prefix and getattr(vehicle, m.field_prefix.rstrip(".")) is not None
+    ]
+    road_terms = given[0] if given else reg.default_model("road_terms")
     out = {"road_terms": road_terms}
     for aspect in ("rolling_resistance", "rotating_masses"):
         if aspect not in road_terms.replaces:

@@ -53,14 +53,14 @@ class Tables(Mapping):
             raise KeyError(key)
         if key in self._kept:
             self._kept.move_to_end(key)
-            return self._kept[key]
+            return self._kept[key].copy(deep=False)  # a reader's change stays its own
         vehicle_id, cycle_name = key
         cycle = self._cycles[cycle_name]
         table = frame(cycle, interval_arrays(cycle, self._vehicles[vehicle_id], self._constants))
         self._kept[key] = table
         while len(self._kept) > self.KEEP:
             self._kept.popitem(last=False)
-        return table
+        return table.copy(deep=False)
 
     def __iter__(self) -> Iterator[tuple[str, str]]:
         return iter(self._keys)

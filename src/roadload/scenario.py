@@ -139,7 +139,7 @@ class Scenario:
 
     def reference(self, vehicle_id: str, cycle_name: str) -> Reference | None:
         for r in self.references:
-            if r.vehicle == vehicle_id and _cycle_key(r.cycle) == cycle_name:
+            if r.vehicle == vehicle_id and cycle_name in (r.cycle, _cycle_key(r.cycle)):
                 return r
         return None
 
@@ -558,7 +558,7 @@ def _reference_problems(spec: ScenarioFile, names: list[str]) -> list[tuple[str,
     problems: list[tuple[str, str]] = []
     seen_refs: dict[tuple[str, str], int] = {}
     for i, r in enumerate(spec.references):
-        key = (r.vehicle, _cycle_key(r.cycle))
+        key = (r.vehicle, r.cycle if r.cycle in names else _cycle_key(r.cycle))
         if key in seen_refs:
             problems.append(
                 (
@@ -577,7 +577,7 @@ def _reference_problems(spec: ScenarioFile, names: list[str]) -> list[tuple[str,
                     f"unknown vehicle {r.vehicle!r}; vehicles: {', '.join(sorted(vids))}",
                 )
             )
-        if _cycle_key(r.cycle) not in names:
+        if r.cycle not in names and _cycle_key(r.cycle) not in names:
             problems.append(
                 (
                     f"references[{i}].cycle",

@@ -126,8 +126,22 @@ def _model_class(model: models.Model) -> type[BaseModel]:
     name = "".join(w.capitalize() for w in model.name.split("_")) + "".join(
         w.capitalize() for w in model.aspect.split("_")
     )
-    cls = create_model(name, __base__=_Strict, __module__=__name__, **fields)
+    validators = {}
+    if model.check is not None:
+
+        def _together(self, check=model.check):
+            problem = check(self.model_dump())
+            if problem:
+                raise ValueError(problem)
+            return self
+
+        validators["_check_together"] = model_validator(mode="after")(_together)
+    cls = create_model(
+        name, __base__=_Strict, __module__=__name__, __validators__=validators, **fields
+    )
     cls.__doc__ = model.summary
+    cls.__qualname__ = name
+    globals()[name] = cls  # found by name, so that a vehicle pickles (a cluster's results)
     return cls
 
 

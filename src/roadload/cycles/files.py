@@ -318,23 +318,33 @@ def cycle_from_frame(
     """
     path = Path(f"<frame {name}>")
     columns = {str(k): v for k, v in dict(frame).items()}
+    if len(columns) != len(dict(frame)):
+        raise CycleError(path, None, "two columns have the same name once written as text")
     header = list(columns)
     cols = header_columns(header, path, list(ignore_columns), True)
     data = {}
     for n in cols.index:
+        raw = np.asarray(columns[n])
+        if raw.dtype.kind == "b":
+            raise CycleError(path, n, "holds true/false values, not numbers")
         try:
-            values = np.asarray(columns[n], dtype=float)
+            values = raw.astype(float)
         except (TypeError, ValueError) as exc:
             raise CycleError(path, n, f"must hold numbers ({exc})") from None
+        bad = np.flatnonzero(~np.isfinite(values)) if values.ndim == 1 else []
+        if len(bad):
+            raise CycleError(
+                path, n, f"row {bad[0] + 1}: {float(values[bad[0]])!r} is not a finite number"
+            )
         if values.ndim != 1:
             raise CycleError(path, n, "must be one column of numbers")
         if values.size > max_samples:
             raise CycleError(path, n, f"has {values.size:,} rows, more than {max_samples:,}")
         data[n] = values
-    if len({v.size for v in data.values()}) > 1:
-        raise CycleError(path, None, "the columns must be of one length")
-    if not all(np.isfinite(v).all() for v in data.values()):
-        raise CycleError(path, None, "every value must be a finite number (no NaN)")
+    lengths = {n: v.size for n, v in data.items()}
+    if len(set(lengths.values())) > 1:
+        shown = ", ".join(f"{n} {k}" for n, k in lengths.items())
+        raise CycleError(path, None, f"the columns must be of one length, they have {shown}")
     size = next(iter(data.values())).size
     table = Table(cols, data, np.arange(1, size + 1))
     request = _Request(

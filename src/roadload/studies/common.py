@@ -39,7 +39,8 @@ class StudyError(RoadloadError):
 def _fields() -> dict[str, str]:
     by_aspect = {a: models.of_aspect(a) for a in models.ASPECTS}
     out = {"mass_kg": "mass_kg"}
-    out |= {m.field_path(p.name): p.name for m in by_aspect["road_terms"][:1] for p in m.parameters}
+    default_terms = models.default_model("road_terms")
+    out |= {default_terms.field_path(p.name): p.name for p in default_terms.parameters}
     out |= {
         "engine_efficiency": "engine_efficiency",
         "driveline_efficiency": "driveline_efficiency",
@@ -49,7 +50,8 @@ def _fields() -> dict[str, str]:
     }
     for m in (*by_aspect["rolling_resistance"], *by_aspect["rotating_masses"]):
         out |= {m.field_path(p.name): p.name for p in m.parameters}
-    out |= {m.field_path(p.name): p.name for m in by_aspect["road_terms"][1:] for p in m.parameters}
+    others = [m for m in by_aspect["road_terms"] if m is not default_terms]
+    out |= {m.field_path(p.name): p.name for m in others for p in m.parameters}
     out |= {f"constants.{p.name}": p.name for p in models.CONSTANT_PARAMETERS}
     return out
 
