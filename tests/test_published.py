@@ -87,3 +87,12 @@ def test_a_solve_without_a_step_has_no_grid():
     assert solve.condition == (
         "the conventional consumption of Reference car (Table 1) equals 6.50 L/100 km"
     )
+
+
+def test_the_solve_states_its_difference_from_the_published_mass_in_one_sign():
+    result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "paper_mass_study.yaml"))
+    solve = next(s for s in result.studies if s.kind == "solve")
+    assert solve.difference == pytest.approx(1578.63 - 1650, abs=0.01)
+    # the same sign as the difference: this tool's mass is 4.3 % below the paper's
+    assert solve.delta_pct == pytest.approx((solve.solution - 1650) / 1650 * 100, rel=1e-12)
+    assert solve.delta_pct < 0 < solve.difference_pct  # Eq. (18) is reference minus estimate

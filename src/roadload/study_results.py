@@ -189,6 +189,9 @@ class SolveResult(StudyResult):
     """Solution - published value, in the field's unit (None without a published value)."""
     difference_pct: float | None = None
     """Eq. (18) of the solution against the published value, in %; None without one or for 0."""
+    delta_pct: float | None = None
+    """(solution - published) / published, in %: the sign of ``difference`` (the same
+    convention as a reference's ``published_delta_pct``); None without one or for 0."""
     condition: str = ""
     """The condition solved, as a sentence ("the mild-hybrid consumption of ... equals ...")."""
     grid: GridBracket | None = None
@@ -215,6 +218,7 @@ class SolveResult(StudyResult):
             out["published_source"] = self.published_source
             out["difference"] = self.difference
             out["difference_pct"] = self.difference_pct
+            out["delta_pct"] = self.delta_pct
         if self.grid is not None:
             out["grid"] = self.grid.to_json()
         return out

@@ -7,7 +7,7 @@ import pandas as pd
 from pydantic import ValidationError
 
 from .. import equations as eq
-from ..columns import FIGURE_BY_NAME
+from ..columns import FIGURE_BY_NAME, delta_pct
 from ..engine import interval_table
 from ..models import PARAMETER_BY_NAME
 from ..parameters import resolve_vehicle
@@ -207,6 +207,9 @@ def _published(study: SolveStudy, solution: float) -> dict:
         "published_value": study.published_value,
         "published_source": study.published_source,
         "difference": float(solution) - study.published_value,
+        "delta_pct": (
+            delta_pct(study.published_value, float(solution)) if study.published_value else None
+        ),
         "difference_pct": (
             eq.difference_pct(study.published_value, float(solution))
             if study.published_value
