@@ -23,6 +23,8 @@ import numpy as np
 
 from roadload import columns
 from roadload.exporters.workbook import SUMMARY_FORMULAS, compile_columns, defined_names
+from roadload.exporters.workbook.formulas import MODEL_FIELD
+from roadload.exporters.workbook.input_cells import cell_parameters, model_number, switchable
 from roadload.resolved import VehicleInputs
 from roadload.run import ScenarioResult
 
@@ -62,7 +64,13 @@ def _if(condition, yes, no):
     return np.where(condition, yes, no)
 
 
+def _choose(index, *branches):
+    """CHOOSE(n, a, b, ...): the n-th branch (n is one cell, the vehicle's model number)."""
+    return branches[int(np.asarray(index).flat[0]) - 1]
+
+
 FUNCTIONS = {
+    "CHOOSE": _choose,
     "SIGN": np.sign,
     "MAX": _max,
     "MIN": _min,
@@ -116,6 +124,8 @@ def _column_name(key: str) -> str:
         return "v_" + key.removeprefix("vehicle:")
     if key.startswith("const:"):
         return "k_" + key.removeprefix("const:")
+    if key.startswith(MODEL_FIELD):
+        return "m_" + key.removeprefix(MODEL_FIELD)
     column, _, rel = key.partition("@")
     return ("p_" if rel else "c_") + column
 
@@ -145,7 +155,11 @@ def column_mismatches(result: ScenarioResult, vehicle_id: str, cycle: str) -> li
     vehicle = result.vehicles[vehicle_id]
     table = result.table(vehicle_id, cycle)
     values = {c.name: table[c.name].to_numpy(dtype=float) for c in columns.COLUMNS}
-    fixed = {f"v_{k}": v for k, v in vehicle.parameters.items()}
+    # every parameter cell the sheet has (another model's: its default, or empty = NaN),
+    # and the number of each model choice
+    fixed = {f"v_{k}": np.nan if v is None else v for k, v in cell_parameters(vehicle).items()}
+    fixed |= {f"v_{k}": v for k, v in vehicle.parameters.items()}
+    fixed |= {f"m_{a}": model_number(vehicle, a) for a in switchable(vehicle)}
     fixed |= {f"k_{k}": v for k, v in result.constants.items()}
     first = fixed | {f"c_{k}": v[:1] for k, v in values.items()}
     rest = fixed | {f"c_{k}": v[1:] for k, v in values.items()}

@@ -13,7 +13,12 @@ from pathlib import Path
 import openpyxl
 
 from roadload.exporters.workbook import DATA_FIRST_ROW, DATA_NAME_ROW, FIXED_SHEETS
+from roadload.exporters.workbook.input_cells import cell_parameters, model_number, switchable
+from roadload.exporters.workbook.layout import PARAM_FIRST_VEHICLE_COL, index_key
 from roadload.run import ScenarioResult
+
+PARAM_HEAD_ROW = 3
+"""0-based row of the Parameters sheet's heading (vehicle ids from column F)."""
 
 REL_TOL = 1e-9
 """Relative tolerance: LibreOffice and numpy both compute in IEEE doubles, but may
@@ -77,6 +82,9 @@ def expected_values(sheets: dict[str, list[list]], result: ScenarioResult) -> di
         (r["vehicle"], r["cycle"], r["phase"]): r for r in result.phases.to_dict(orient="records")
     }
     for title, rows in sheets.items():
+        if title == "Parameters":
+            out |= _parameter_values(rows, result)
+            continue
         if title in FIXED_SHEETS and title != "Summary":
             continue
         if title == "Summary":
@@ -109,6 +117,36 @@ def expected_values(sheets: dict[str, list[list]], result: ScenarioResult) -> di
             col = table[name].to_numpy(dtype=float)
             for i, v in enumerate(col):
                 out[(title, _coord(DATA_FIRST_ROW + i, j))] = float(v)
+    return out
+
+
+def _parameter_value(result: ScenarioResult, vehicle_id: str, field: str):
+    """What a Parameters cell must show: the vehicle's value, or its parent's."""
+    vehicle = result.vehicles[vehicle_id]
+    for aspect in switchable(vehicle):
+        if field == index_key(aspect):
+            return float(model_number(vehicle, aspect))
+    if field in vehicle.parameters:
+        return float(vehicle.parameters[field])
+    if vehicle.parent is not None:
+        return _parameter_value(result, vehicle.parent, field)
+    value = cell_parameters(vehicle).get(field)
+    return None if value is None else float(value)
+
+
+def _parameter_values(rows, result: ScenarioResult) -> dict:
+    """{(Parameters, coordinate): value} of every vehicle cell of the Parameters sheet."""
+    out = {}
+    ids = rows[PARAM_HEAD_ROW][PARAM_FIRST_VEHICLE_COL:]
+    for r, row in enumerate(rows):
+        if r <= PARAM_HEAD_ROW or len(row) <= 4 or not isinstance(row[4], str):
+            continue
+        for j, vid in enumerate(ids):
+            if vid not in result.vehicles:
+                continue
+            want = _parameter_value(result, vid, row[4])
+            # (None: an empty cell; a formula of it, an inherited one, shows 0)
+            out[("Parameters", _coord(r, PARAM_FIRST_VEHICLE_COL + j))] = want or 0.0
     return out
 
 

@@ -516,8 +516,16 @@ def test_parameters_sheet_lists_every_engine_input(written):
     for p in (*models.ALL_VEHICLE_PARAMETERS, *models.CONSTANT_PARAMETERS):
         assert p.name in fields
     row = sheet[fields.index("mu_s")]
-    # only base-eq4 uses Eq. (4): the others leave the cell empty
-    assert row[5:9] == [None, None, None, 0.012]
+    # every vehicle has a cell for every model's parameters, so that its model dropdown
+    # can switch: the registry's default (base, and its variants by inheritance), and
+    # base-eq4's own value
+    default = models.PARAMETER_BY_NAME["mu_s"].default
+    assert row[5:9] == [default, default, default, 0.012]
+    formulas = formula_cells(path)
+    r = fields.index("mu_s") + 1
+    assert ("Parameters", f"F{r}") not in formulas  # base: an input
+    assert formulas[("Parameters", f"G{r}")] == "=base_mu_s"  # a variant: its parent's cell
+    assert ("Parameters", f"I{r}") not in formulas  # base-eq4's own value
     row = sheet[fields.index("g_m_s2")]
     assert row[5] == 9.81
 

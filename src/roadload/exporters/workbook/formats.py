@@ -28,6 +28,13 @@ class Formats:
         self.sub = wb.add_format({"italic": True, "font_color": "#555555"})
         self.wrap = wb.add_format({"text_wrap": True, "valign": "top"})
         self.input = wb.add_format({"bg_color": "#FFF2CC", "border": 1, "num_format": "General"})
+        self.inherited = wb.add_format(
+            {"bg_color": "#EDEDED", "font_color": "#555555", "italic": True, "border": 1}
+        )
+        self.override = wb.add_format(
+            {"bg_color": "#FFF2CC", "border": 2, "border_color": "#E07B00", "bold": True}
+        )
+        self.choice = wb.add_format({"bg_color": "#DDEBF7", "border": 1, "bold": True})
         self.link = wb.add_format({"font_color": "blue", "underline": 1})
         self._facts: dict[str, object] = {}
         self.warn = wb.add_format({"bold": True, "font_color": "#9C0006", "bg_color": "#FFC7CE"})

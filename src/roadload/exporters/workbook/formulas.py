@@ -18,6 +18,8 @@ from ...columns import COLUMNS, REFERENCE_FIELDS, SUMMARY_FIELDS, computation
 from ...errors import ExportError
 from ...models import CONSTANT_PARAMETERS
 from ...resolved import VehicleInputs
+from .input_cells import branch_parameters, model_options, switchable
+from .layout import index_key
 
 TEMPLATE_FIELD = re.compile(r"\{([^{}]*)\}")
 """A ``{field}`` of a formula template."""
@@ -132,8 +134,60 @@ def _templates(column, vehicle: VehicleInputs) -> tuple[str, str | None]:
     return how.formula, how.first
 
 
+def _chosen(column, vehicle: VehicleInputs) -> str | None:
+    """The aspect whose dropdown chooses the column's formula, or None (a fixed one)."""
+    aspect = column.model
+    if aspect not in switchable(vehicle):
+        return None
+    return aspect if column.name in vehicle.models[aspect].computations else None
+
+
+def _compile_choice(col, vehicle, vehicle_names, consts, letters, aspect):
+    """CHOOSE(model no., formula of each model of ``aspect``): (first, rest, templates)."""
+    raw_first, raw_rest, first, rest = [], [], [], []
+    for model in model_options(vehicle, aspect):
+        where = f"vehicle {vehicle.id!r}, column {col.name}, model {model.name}"
+        how = model.computations.get(col.name)
+        if how is None:
+            raise ExportError(
+                f"{where}: the {aspect} model {model.name} gives no spreadsheet formula "
+                f"for column {col.name} (roadload.models), so the column cannot be written "
+                "as a formula"
+            )
+        allowed = branch_parameters(vehicle, aspect, model)
+        names = {k: v for k, v in vehicle_names.items() if k in allowed}
+        first_t = how.first if how.first is not None else how.formula
+        raw_first.append(first_t)
+        raw_rest.append(how.formula)
+        kw = {"own": col.name, "where": where}
+        rest.append(compile_template(how.formula, letters, names, consts, allow_prev=True, **kw))
+        kw["where"] = where + " (first row)"
+        first.append(compile_template(first_t, letters, names, consts, allow_prev=False, **kw))
+    index = vehicle_names[index_key(aspect)]
+
+    def choose(index_text, branches):
+        return f"CHOOSE({index_text},{','.join(branches)})"
+
+    field = "{" + MODEL_FIELD + aspect + "}"
+    return (
+        choose(index, first),
+        choose(index, rest),
+        choose(field, raw_first),
+        choose(field, raw_rest),
+    )
+
+
+MODEL_FIELD = "model:"
+"""Prefix of the template field of a vehicle's model number (``{model:rotating_masses}``),
+in the templates a CompiledColumn records for a dropdown-chosen column."""
+
+
 def compile_columns(vehicle: VehicleInputs, vehicle_names: dict[str, str]) -> list[CompiledColumn]:
-    """Every per-interval column of a vehicle, compiled from the registry."""
+    """Every per-interval column of a vehicle, compiled from the registry.
+
+    A column of a dropdown aspect (:data:`~.layout.SWITCHABLE_ASPECTS`) is
+    ``CHOOSE(<vehicle>_<aspect>_model_no, <each model's formula>)``.
+    """
     names = {k: v for k, v in vehicle_names.items() if k in vehicle.parameters}
     consts = {p.name: p.name for p in CONSTANT_PARAMETERS}
     letters = {c.name: xl_col_to_name(i) for i, c in enumerate(COLUMNS)}
@@ -142,6 +196,15 @@ def compile_columns(vehicle: VehicleInputs, vehicle_names: dict[str, str]) -> li
         where = f"vehicle {vehicle.id!r}, column {col.name}"
         if col.model is None and col.formula is None:
             out.append(CompiledColumn(i, col.name, col.number_format, True, None, None))
+            continue
+        aspect = _chosen(col, vehicle)
+        if aspect is not None:
+            first, rest, first_t, rest_t = _compile_choice(
+                col, vehicle, vehicle_names, consts, letters, aspect
+            )
+            out.append(
+                CompiledColumn(i, col.name, col.number_format, False, first, rest, first_t, rest_t)
+            )
             continue
         rest_t, first_t = _templates(col, vehicle)
         first_t = first_t if first_t is not None else rest_t

@@ -41,6 +41,26 @@ PARAM_FIRST_VEHICLE_COL = 5
 
 VALUE_NOTE = "values, not formulas"
 
+SWITCHABLE_ASPECTS = ("rolling_resistance", "rotating_masses")
+"""Aspects whose model is a dropdown cell of the Parameters sheet: the columns they
+compute choose their formula from it (CHOOSE over the registry's formulas)."""
+
+
+def model_key(aspect: str) -> str:
+    """The key, in :func:`defined_names`, of a vehicle's model choice cell of ``aspect``."""
+    return f"{aspect}_model"
+
+
+def index_key(aspect: str) -> str:
+    """The key of the cell holding the chosen model's number (MATCH in the model list)."""
+    return f"{aspect}_model_no"
+
+
+def model_list_name(aspect: str) -> str:
+    """The defined name of the list of models of ``aspect`` (the dropdown's source)."""
+    return f"models_{aspect}"
+
+
 _NAME_PART = re.compile(r"[^A-Za-z0-9]+")
 
 
@@ -109,12 +129,15 @@ def defined_names(vehicle_ids: Sequence[str]) -> dict[str, dict[str, str]]:
     underscore cannot be read as a cell reference (``AB12``, ``R1C1``).
     """
     used = {p.name.casefold() for p in CONSTANT_PARAMETERS}
+    used |= {model_list_name(a).casefold() for a in SWITCHABLE_ASPECTS}
     out: dict[str, dict[str, str]] = {}
     for vid in vehicle_ids:
         base = _name_prefix(vid)
         prefix, k = base, 1
         while True:
-            names = {p.name: f"{prefix}_{p.name}" for p in ALL_VEHICLE_PARAMETERS}
+            keys = [p.name for p in ALL_VEHICLE_PARAMETERS]
+            keys += [k(a) for a in SWITCHABLE_ASPECTS for k in (model_key, index_key)]
+            names = {key: f"{prefix}_{key}" for key in keys}
             if not any(n.casefold() in used for n in names.values()):
                 break
             k += 1
