@@ -91,9 +91,9 @@ def expected_values(sheets: dict[str, list[list]], result: ScenarioResult) -> di
             r = 0
             while r < len(rows):
                 head = rows[r]
-                if head and head[0] == "vehicle":
+                if head and head[0] == "vehicle":  # a table's id row, the last header row
                     names = [str(x) if x is not None else "" for x in head]
-                    r += 4
+                    r += 1
                     while r < len(rows) and rows[r] and rows[r][0] is not None:
                         rec = dict(zip(names, rows[r], strict=False))
                         if "phase" in names:
@@ -148,6 +148,22 @@ def _parameter_values(rows, result: ScenarioResult) -> dict:
             # (None: an empty cell; a formula of it, an inherited one, shows 0)
             out[("Parameters", _coord(r, PARAM_FIRST_VEHICLE_COL + j))] = want or 0.0
     return out
+
+
+def summary_column(rows: list[list], name: str, phase: bool = False) -> list:
+    """The values of column id ``name`` of the Summary's first per-cycle (or per-phase)
+    table holding it, read from the table's id row down to its first empty row."""
+    for r, head in enumerate(rows):
+        if not head or head[0] != "vehicle" or name not in head or ("phase" in head) != phase:
+            continue
+        out = []
+        j = head.index(name)
+        for row in rows[r + 1 :]:
+            if not row or row[0] is None:
+                break
+            out.append(row[j])
+        return out
+    raise KeyError(name)
 
 
 def cell(sheets: dict[str, list[list]], sheet: str, coord: str):

@@ -22,7 +22,7 @@ import xlsxwriter
 
 import roadload
 from _problem_scenario import ONLY_FAILING, STALE, problem_result
-from _workbook_helpers import close, formula_cells, mismatches, values
+from _workbook_helpers import close, formula_cells, mismatches, summary_column, values
 from lo_recalc import recalculate, require_soffice
 from roadload import columns, models
 from roadload.errors import ExportError
@@ -318,10 +318,8 @@ def test_new_models_recalculate_to_the_engine(written, recalculated):
     assert not bad, bad
     # the per-cycle totals, by name, against the engine's summary
     summary = values(recalculated["new_models"])["Summary"]
-    head = summary[4]
-    rows = summary[8 : 8 + len(result.summary)]
     for name in ("work_rolling_mj", "work_inertia_mj", "traction_work_mj", "fuel_l_100km"):
-        got = [row[head.index(name)] for row in rows]
+        got = summary_column(summary, name)
         want = result.summary[name].to_numpy(dtype=float)
         np.testing.assert_allclose(
             got, want, rtol=TOTAL_REL_TOL, atol=TOTAL_ABS_TOL_MJ, err_msg=name
@@ -342,8 +340,7 @@ def test_live_edit_of_a_parameter(written, recalculated, key):
     assert n > 0
     assert not bad, bad
     summary = values(recalculated[key])["Summary"]
-    fuel_col = summary[4].index("fuel_l")
-    got = [row[fuel_col] for row in summary[8 : 8 + len(after)]]
+    got = summary_column(summary, "fuel_l")
     assert all(close(g, w) for g, w in zip(got, after, strict=True))
 
 
@@ -362,9 +359,9 @@ def test_cached_values_are_the_engine(written):
 @pytest.mark.parametrize("engine", ["openpyxl", "calamine"])
 def test_pandas_reads_the_engine_numbers(written, engine):
     result, path = written["paper"]
-    df = pd.read_excel(path, sheet_name="Summary", header=4, engine=engine, nrows=3 + 5)
-    df = df.iloc[3:].reset_index(drop=True)
-    for name in ("distance_km", "fuel_l", "fuel_l_100km", "hybrid_fuel_l_100km", "diff_pct"):
+    # the headline: its column ids are the last of its header rows (row 7)
+    df = pd.read_excel(path, sheet_name="Summary", header=6, engine=engine, nrows=5)
+    for name in ("fuel_l_100km", "hybrid_fuel_l_100km", "fuel_saving_pct", "diff_pct"):
         got = df[name].astype(float).to_numpy()
         want = result.summary[name].to_numpy(dtype=float)
         # as written, cached values are repr-exact; NaN (no reference) is an empty cell
@@ -503,7 +500,8 @@ def test_layout_formats_and_print_setup(written):
     wb.close()
     with zipfile.ZipFile(path) as z:
         charts = [n for n in z.namelist() if re.match(r"xl/charts/chart\d+\.xml$", n)]
-        assert len(charts) == 3 * len(result.tables)
+        # the Summary's bar chart, then each vehicle x cycle sheet's
+        assert len(charts) == 1 + 3 * len(result.tables)
         xml = z.read(charts[-1]).decode()
     # the last chart is cumulative fuel on the formula columns of the last sheet
     assert "'ref-1200 artemis_urban'!$AF$6" in xml and "$AG$6" in xml

@@ -13,6 +13,7 @@ import zipfile
 from pathlib import Path
 from xml.sax.saxutils import escape
 
+import numpy as np
 import openpyxl
 import pytest
 import yaml
@@ -265,3 +266,34 @@ def test_inherited_parameters_are_formulas_of_the_parents_cells(live):
     fields = [row[4] for row in sheet]
     cd = sheet[fields.index("drag_coefficient")][5:9]
     assert cd == [0.31, 0.31, 0.26, 0.31]
+
+
+def test_the_summary_answers_first_and_prints_legibly(live):
+    result, path, _ = live["hill"]
+    wb = openpyxl.load_workbook(path)
+    ws = wb["Summary"]
+    ids = [c.value for c in ws[7]]
+    # the headline: vehicle | cycle | conventional | mild hybrid | saving (| references)
+    assert ids[:5] == ["vehicle", "cycle", "fuel_l_100km", "hybrid_fuel_l_100km", "fuel_saving_pct"]
+    labels = [c.value for c in ws[5]]
+    assert labels[2] == "Fuel, conventional [L/100 km]"  # a label with its unit first
+    assert ws.freeze_panes == "B8"  # the headline's header rows and the first column
+    assert ws.print_title_rows == "$5:$7"
+    assert ws.page_setup.orientation == "landscape" and ws.page_setup.paperSize == 9
+    assert ws.page_setup.fitToWidth in (None, 1) and ws.page_setup.fitToHeight == 0
+    assert ws.sheet_properties.pageSetUpPr.fitToPage
+    # its figures are formulas of the tables below, one row per vehicle x cycle
+    rows = list(ws.iter_rows(min_row=8, max_row=7 + len(result.summary), values_only=True))
+    assert [(r[0], r[1]) for r in rows] == list(
+        zip(result.summary["vehicle"], result.summary["cycle"], strict=True)
+    )
+    assert all(str(r[2]).startswith("=") for r in rows)
+    # no table is wider than the lead columns and GROUP_MAX figures
+    for row in ws.iter_rows(values_only=True):
+        if row and row[0] == "vehicle":
+            assert sum(v is not None for v in row) <= 6 + 7, row
+    wb.close()
+    cached = values(path)["Summary"]
+    np.testing.assert_allclose(
+        [r[2] for r in cached[7 : 7 + len(result.summary)]], result.summary["fuel_l_100km"]
+    )

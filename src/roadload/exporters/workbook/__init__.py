@@ -146,7 +146,7 @@ def _write_all(wb, result: ScenarioResult, context: dict, names, plans) -> None:
     studies = wb.add_worksheet("Studies") if has_studies else None
     write_about(about, f, result, context, plans)
     write_parameters(wb, params, f, result, names)
-    write_summary(summary, f, result, plans)
+    write_summary(wb, summary, f, result, plans)
     for ws, plan in zip(data_sheets, plans, strict=True):
         write_data_sheet(wb, ws, f, plan, result.table(plan.vehicle_id, plan.cycle_name))
     if studies is not None:

@@ -35,6 +35,7 @@ class Formats:
             {"bg_color": "#FFF2CC", "border": 2, "border_color": "#E07B00", "bold": True}
         )
         self.choice = wb.add_format({"bg_color": "#DDEBF7", "border": 1, "bold": True})
+        self.ids = wb.add_format({"font_color": "#777777", "font_size": 8, "bottom": 1})
         self.link = wb.add_format({"font_color": "blue", "underline": 1})
         self._facts: dict[str, object] = {}
         self.warn = wb.add_format({"bold": True, "font_color": "#9C0006", "bg_color": "#FFC7CE"})
