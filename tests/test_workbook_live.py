@@ -297,3 +297,39 @@ def test_the_summary_answers_first_and_prints_legibly(live):
     np.testing.assert_allclose(
         [r[2] for r in cached[7 : 7 + len(result.summary)]], result.summary["fuel_l_100km"]
     )
+
+
+def test_the_studies_sheet_is_for_people(tmp_path):
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SOURCE_DATE_EPOCH", "1700000000")
+        result = roadload.run_scenario(
+            roadload.load_scenario(ROOT / "scenarios" / "paper_mass_study.yaml")
+        )
+        (path,) = write_workbook(result, tmp_path, report_context(result))
+    rows = values(path)["Studies"]
+    cells = [v for row in rows for v in row if isinstance(v, str)]
+    assert not [c for c in cells if c.lstrip().startswith(("{", "["))]  # no JSON, no lists
+    text = "\n".join(cells)
+    assert "Vehicle mass [kg]" in text  # units in the headers
+    solve = next(s for s in result.studies if s.kind == "solve")
+    assert "Goal Seek" in text and "ref_1200_mass_kg" in text
+    goal = next(c for c in cells if "Goal Seek" in c)
+    # the Set cell is the Summary cell of the solved figure, and it holds that figure
+    where = re.search(r"Set cell: Summary!\$?([A-Z]+)\$?(\d+)", goal)
+    summary = values(path)["Summary"]
+    col = openpyxl.utils.column_index_from_string(where.group(1)) - 1
+    row = int(where.group(2)) - 1
+    wanted = result.summary.set_index(["vehicle", "cycle"]).loc[(solve.vehicle, solve.cycle)]
+    assert summary[row][col] == pytest.approx(wanted[solve.figure], rel=1e-12)
+    assert solve.condition in text
+    # numbers by significance: the solution row of the solve tells 1578.6 from 1550
+    wb = openpyxl.load_workbook(path)
+    ws = wb["Studies"]
+    formats = {c.number_format for r in ws.iter_rows() for c in r if isinstance(c.value, float)}
+    assert "General" not in formats
+    wb.close()
+    with zipfile.ZipFile(path) as z:
+        drawing = [n for n in z.namelist() if n.startswith("xl/drawings/drawing")]
+        charts = sum(z.read(n).decode().count("<c:chart ") for n in drawing if n.endswith(".xml"))
+    sweeps = sum(s.kind in ("sweep", "solve") for s in result.studies)
+    assert charts >= 1 + 3 * len(result.tables) + sweeps

@@ -146,8 +146,10 @@ def _write_all(wb, result: ScenarioResult, context: dict, names, plans) -> None:
     studies = wb.add_worksheet("Studies") if has_studies else None
     write_about(about, f, result, context, plans)
     write_parameters(wb, params, f, result, names)
-    write_summary(wb, summary, f, result, plans)
+    goal_cells = write_summary(wb, summary, f, result, plans)
     for ws, plan in zip(data_sheets, plans, strict=True):
         write_data_sheet(wb, ws, f, plan, result.table(plan.vehicle_id, plan.cycle_name))
     if studies is not None:
-        write_studies(studies, f, notes.ordered_studies(result))
+        for vid, vehicle_names in names.items():
+            goal_cells |= {(vid, k): name for k, name in vehicle_names.items()}
+        write_studies(studies, f, notes.ordered_studies(result), goal_cells, wb)

@@ -306,8 +306,11 @@ def _records(result: ScenarioResult, plans: list[DataSheet]):
     return records, phase_records
 
 
-def write_summary(wb, ws, f: Formats, result: ScenarioResult, plans: list[DataSheet]) -> None:
-    """The Summary sheet: the headline and its chart, then a table per group and phase."""
+def write_summary(wb, ws, f: Formats, result: ScenarioResult, plans: list[DataSheet]) -> dict:
+    """The Summary sheet: the headline and its chart, then a table per group and phase.
+
+    Returns the cell of every per-cycle figure, {(vehicle, cycle, field): "Summary!$X$n"}.
+    """
     with_refs = "reference_fuel_l_100km" in result.summary.columns
     records, phase_records = _records(result, plans)
     headline = _headline(result, with_refs)
@@ -369,3 +372,7 @@ def write_summary(wb, ws, f: Formats, result: ScenarioResult, plans: list[DataSh
     # the chart spans about CHART_WIDTH_PX / 89 px columns of width 12
     print_setup(ws, row, max(width - 1, chart_col + CHART_WIDTH_PX // 89))
     ws.set_footer("&L&A&RPage &P of &N")
+    return {
+        (records[i][0][0], records[i][0][1], name): f"Summary!{cell}"
+        for (i, name), cell in placed.cells.items()
+    }
