@@ -333,3 +333,18 @@ def test_the_studies_sheet_is_for_people(tmp_path):
         charts = sum(z.read(n).decode().count("<c:chart ") for n in drawing if n.endswith(".xml"))
     sweeps = sum(s.kind in ("sweep", "solve") for s in result.studies)
     assert charts >= 1 + 3 * len(result.tables) + sweeps
+
+
+def test_the_about_sheet_shows_real_formulas_and_where_things_are(live):
+    result, path, _ = live["hill"]
+    rows = values(path)["About"]
+    cells = [str(v) for row in rows for v in row if v is not None]
+    legend = [c for c in cells if "row 7 of" in c]
+    assert len(legend) >= 25
+    for text in legend:
+        assert "{" not in text and "@prev" not in text and "vehicle:" not in text, text
+    text = "\n".join(cells)
+    assert "=CHOOSE(base_rolling_resistance_model_no," in text
+    assert "base_mu_s+base_mu_k*B7/3.6" in text  # Eq. (4) with the defined names
+    assert "air_density_kg_m3" in text and "base_drag_coefficient" in text
+    assert "Where things are" in text and "dropdown" in text and "Goal Seek" not in text

@@ -144,7 +144,7 @@ def _write_all(wb, result: ScenarioResult, context: dict, names, plans) -> None:
     data_sheets = [wb.add_worksheet(p.sheet) for p in plans]
     has_studies = bool(result.studies or result.failed_studies)
     studies = wb.add_worksheet("Studies") if has_studies else None
-    write_about(about, f, result, context, plans)
+    write_about(about, f, result, context, plans, names)
     write_parameters(wb, params, f, result, names)
     goal_cells = write_summary(wb, summary, f, result, plans)
     for ws, plan in zip(data_sheets, plans, strict=True):

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import math
 
+from xlsxwriter.utility import xl_col_to_name
+
 from ...columns import COLUMNS, PHASE_COLUMN
 from ...method import DISCRETISATION_RULES
-from ...models import MODELS
+from ...models import MODELS, of_aspect
 from ...run import ScenarioResult
 from .. import notes
 from .formats import Formats, fit_row, print_setup, write_strings
-from .layout import VALUE_NOTE, quote_sheet
+from .formulas import example_formula
+from .layout import CHART_COL, DATA_FIRST_ROW, VALUE_NOTE, quote_sheet
 
 ABOUT_WIDTHS = (24, 90, 68)
 """Widths of the About sheet's columns A to C [characters]."""
@@ -37,18 +40,33 @@ METHOD_LINES = (
     "Q_s = W_s 1000 / (rho_fuel GCV eta_ICE eta_DL) eta_ME eta_DL (Eq. 20).",
 )
 HOW_TO_USE = (
-    "The yellow cells of the Parameters sheet are the only inputs of the formulas: change "
-    "a mass or a drag coefficient there and every interval, total and chart follows.",
-    "Each vehicle x cycle sheet holds the cycle's time, speed and grade as values and every "
-    "other column as a formula of the row (and the row before); the Summary sheet totals "
-    "them per cycle and per phase.",
+    "Where things are. Summary: the answer first (L/100 km conventional and mild hybrid, "
+    "the saving, the references and their differences) with a bar chart beside it, then "
+    "every figure per cycle and per phase; its last headline column links to each sheet's "
+    "charts. Parameters: the inputs. One sheet per vehicle x cycle: the cycle's time, speed "
+    "and grade, every other column a formula, and its charts from column "
+    + xl_col_to_name(CHART_COL)
+    + ". Studies (when the scenario has studies): their tables and charts.",
+    "The yellow cells of the Parameters sheet are the only numeric inputs: change a mass or "
+    "a drag coefficient there and every interval, total and chart follows. A typed value "
+    'outside the scenario schema\'s range (or with its unit, "1650 kg") is refused; the '
+    "cell's message gives the quantity, its unit and the paper's equation.",
+    "Each vehicle's rolling-resistance and rotating-mass model is a dropdown (blue) on the "
+    "Parameters sheet: choose Eq. (4) instead of Eq. (3) and the columns f_r and gamma "
+    "switch formula (CHOOSE by the model's number), so everything recomputes. Each model's "
+    "parameters have a cell for every vehicle: the registry's default, or empty where the "
+    "model needs a value the scenario does not give (fill it before choosing that model).",
+    "A variant that inherits from another vehicle shows the parameters it takes from it "
+    "as formulas of the parent's cells (grey): change the base car's C_D and its variants "
+    "follow. Its own values (orange edge) are inputs.",
     "Every formula cell also stores the value roadload computed, for readers that do not "
     "recalculate. The Studies sheet, when present, holds " + VALUE_NOTE + ".",
-    "Printing gives the charts of each vehicle x cycle sheet on one page, not the data.",
+    "Printing gives the Summary fitted to the width of A4 landscape with its header rows "
+    "repeated, and the charts of each vehicle x cycle sheet on one page, not the data.",
 )
 
 
-def write_about(ws, f: Formats, result: ScenarioResult, context: dict, plans) -> None:
+def write_about(ws, f: Formats, result: ScenarioResult, context: dict, plans, names=None) -> None:
     """Title, facts, inputs, problems, cycle facts, the method, sheets and columns."""
     for k, width in enumerate(ABOUT_WIDTHS):
         ws.set_column(k, k, width)
@@ -69,7 +87,9 @@ def write_about(ws, f: Formats, result: ScenarioResult, context: dict, plans) ->
         ws.write_url(row, 0, f"internal:{quote_sheet(p.sheet)}!A1", f.link, p.sheet)
         ws.write_string(row, 1, f"{p.vehicle_id} / {p.cycle_name}")
         row += 1
-    row = _write_columns(ws, f, row + 1)
+    first = plans[0] if plans else None
+    vehicle_names = names.get(first.vehicle_id) if first is not None and names else None
+    row = _write_columns(ws, f, row + 1, first, vehicle_names)
     print_setup(ws, row, max(2, len(notes.FACT_COLUMNS)))
 
 
@@ -180,8 +200,31 @@ def _write_cycle_facts(ws, f: Formats, row: int, result: ScenarioResult) -> int:
     return row + 1
 
 
-def column_templates(column) -> str:
-    """The formula template(s) of a column as the legend shows them."""
+def column_templates(column, plan=None, vehicle_names=None) -> str:
+    """The formula(s) of a column as the legend shows them: in spreadsheet syntax, with
+    the first vehicle's defined names and the cells of its sheet's second data row."""
+    row = DATA_FIRST_ROW + 2  # 1-based: the second data row
+    if plan is None or vehicle_names is None:
+        return _templates_as_written(column)
+    compiled = next((c for c in plan.columns if c.name == column.name), None)
+    if compiled is None or compiled.is_input:
+        return "value from the cycle"
+    where = f"row {row} of '{plan.sheet}'"
+    chosen = compiled.rest.format(r=row, p=row - 1)
+    if chosen.startswith("CHOOSE("):
+        branches = [
+            f"{m.name}: {example_formula(m.computations[column.name].formula, vehicle_names, row)}"
+            for m in of_aspect(column.model)
+            if column.name in m.computations
+        ]
+        return f"{where}: ={chosen}\nthe models it chooses from:\n" + "\n".join(branches)
+    text = f"{where}: ={compiled.rest.format(r=row, p=row - 1)}"
+    if column.first:
+        text += f"\nfirst row ({DATA_FIRST_ROW + 1}): ={compiled.first.format(r=row - 1, p=0)}"
+    return text
+
+
+def _templates_as_written(column) -> str:
     if column.model:
         return "\n".join(
             f"{m.name}: ={m.computations[column.name].formula}"
@@ -194,16 +237,17 @@ def column_templates(column) -> str:
     return "value from the cycle"
 
 
-def _write_columns(ws, f: Formats, row: int) -> int:
+def _write_columns(ws, f: Formats, row: int, plan=None, vehicle_names=None) -> int:
     """The legend of the per-interval columns; returns the row after it."""
     ws.write_string(row, 0, "Columns", f.head)
-    write_strings(ws, row, 1, ["name [unit]: description (equation)", "formula template"], f.head)
+    heads = ["name [unit]: description (equation)", "formula, as in the first vehicle's sheet"]
+    write_strings(ws, row, 1, heads, f.head)
     row += 1
     for col in (*COLUMNS, PHASE_COLUMN):
         unit = f" [{col.unit}]" if col.unit else ""
         eq = f" ({col.equation})" if col.equation else ""
         described = f"{col.symbol}{unit}: {col.description}{eq}"
-        template = column_templates(col)
+        template = column_templates(col, plan, vehicle_names)
         fit_row(ws, row, [(described, ABOUT_WIDTHS[1]), (template, ABOUT_WIDTHS[2])])
         ws.write_string(row, 0, col.name)
         ws.write_string(row, 1, described, f.wrap)

@@ -224,3 +224,14 @@ def compile_columns(vehicle: VehicleInputs, vehicle_names: dict[str, str]) -> li
             CompiledColumn(i, col.name, col.number_format, False, first, rest, first_t, rest_t)
         )
     return out
+
+
+def example_formula(template: str, vehicle_names: dict[str, str], row: int) -> str:
+    """A registry template as a cell formula of 1-based ``row`` (the About sheet's legend),
+    with a vehicle's defined names, the constants' names and the row's cells."""
+    letters = {c.name: xl_col_to_name(i) for i, c in enumerate(COLUMNS)}
+    consts = {p.name: p.name for p in CONSTANT_PARAMETERS}
+    text = compile_template(
+        template, letters, vehicle_names, consts, own="", allow_prev=row > 1, where="legend"
+    )
+    return "=" + text.format(r=row, p=row - 1)
