@@ -501,7 +501,7 @@ def test_layout_formats_and_print_setup(written):
     with zipfile.ZipFile(path) as z:
         charts = [n for n in z.namelist() if re.match(r"xl/charts/chart\d+\.xml$", n)]
         # the Summary's bar chart, then each vehicle x cycle sheet's
-        assert len(charts) == 1 + 3 * len(result.tables)
+        assert len(charts) == 1 + 4 * len(result.tables)
         xml = z.read(charts[-1]).decode()
     # the last chart is cumulative fuel on the formula columns of the last sheet
     assert "'ref-1200 artemis_urban'!$AF$6" in xml and "$AG$6" in xml

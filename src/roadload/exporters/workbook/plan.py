@@ -35,6 +35,8 @@ class DataSheet:
     n_rows: int
     phase_rows: list[PhaseRows]
     """(phase, start_s, end_s, first 0-based table row, last row) per phase."""
+    end_s: float = 0.0
+    """Time of the cycle's last sample [s]: where the charts' time axes end."""
 
 
 def phase_rows(table, cycle, where: str) -> list[PhaseRows]:
@@ -74,6 +76,7 @@ def plan_sheets(result: ScenarioResult) -> tuple[dict[str, dict[str, str]], list
             columns=compiled[vehicle.id],
             n_rows=len(table),
             phase_rows=phase_rows(table, cycle, where),
+            end_s=float(table["time_s"].iloc[-1]) if len(table) else 0.0,
         )
         plans.append(plan)
     missing = [

@@ -255,6 +255,11 @@ def _write_headline(ws, f: Formats, row: int, headline, records, placed) -> int:
     return row + 1
 
 
+def _chart_height(n: int) -> int:
+    """Height of the headline's bar chart for ``n`` vehicle x cycle rows [px]."""
+    return max(260, 36 * n + 120)
+
+
 def _add_chart(wb, ws, first: int, n: int, headline, at_col: int) -> None:
     """A clustered bar chart of L/100 km, conventional and mild hybrid, beside the headline."""
     from ..figures import COLORS
@@ -267,14 +272,14 @@ def _add_chart(wb, ws, first: int, n: int, headline, at_col: int) -> None:
                 "categories": ["Summary", first, 0, first + n - 1, 1],
                 "values": ["Summary", first, 2 + k, first + n - 1, 2 + k],
                 "fill": {"color": COLORS[key]},
-                "data_labels": {"value": True, "num_format": "0.00"},
+                "data_labels": {"value": True, "num_format": "0.00", "font": {"size": 8}},
             }
         )
     chart.set_title({"name": "Fuel consumption [L/100 km]", "name_font": {"size": 11}})
     chart.set_x_axis({"name": "L/100 km", "num_format": "0.0", "min": 0})
     chart.set_y_axis({"reverse": True})
     chart.set_legend({"position": "bottom"})
-    chart.set_size({"width": CHART_WIDTH_PX, "height": max(260, 36 * n + 120)})
+    chart.set_size({"width": CHART_WIDTH_PX, "height": _chart_height(n)})
     ws.insert_chart(1, at_col, chart, {"x_offset": 10, "y_offset": 0})
 
 
@@ -329,7 +334,8 @@ def write_summary(wb, ws, f: Formats, result: ScenarioResult, plans: list[DataSh
     ]
     phase_groups = [(t, n) for t, n in phase_groups if n]
     # lay out every table first: a figure's formula may read one of another table
-    start = 3 + 1 + HEAD_ROWS + len(records) + 1
+    # below the headline and its chart (20 px a row)
+    start = max(3 + 1 + HEAD_ROWS + len(records) + 1, 2 + _chart_height(len(records)) // 20 + 1)
     placed, phase_placed = _Placed(), _Placed()
     row = start
     for _, names in groups:
