@@ -31,6 +31,11 @@ class Formats:
         self.inherited = wb.add_format(
             {"bg_color": "#EDEDED", "font_color": "#555555", "italic": True, "border": 1}
         )
+        # a parent's empty cell (a model's parameter the scenario does not give) reads as
+        # 0 through the formula: shown empty, as the parent's
+        self.inherited_empty = wb.add_format(
+            {"bg_color": "#EDEDED", "border": 1, "num_format": 'General;-General;""'}
+        )
         self.override = wb.add_format(
             {"bg_color": "#FFF2CC", "border": 2, "border_color": "#E07B00", "bold": True}
         )

@@ -127,7 +127,8 @@ def _write_parameter_row(wb, ws, f: Formats, row: int, p: Parameter, cells: _Cel
         if cells.inherits(v, p.name):
             formula = f"={names[v.parent][p.name]}"
             # a parent's empty cell reads as 0
-            ws.write_formula(row, col, formula, f.inherited, 0 if value is None else value)
+            fmt = f.inherited if value is not None else f.inherited_empty
+            ws.write_formula(row, col, formula, fmt, 0 if value is None else value)
             title = f"{p.symbol} (from {v.parent})"
         else:
             fmt = f.override if v.parent and p.name in v.parameters else f.input
@@ -180,7 +181,7 @@ def write_parameters(wb, ws, f: Formats, result: ScenarioResult, names) -> None:
         ("Fuel data source", "fuel.source", [v.fuel_source for v in vehicles]),
     ):
         fit_row(ws, row, [(t, PARAM_VEHICLE_WIDTH) for t in texts])
-        write_strings(ws, row, 0, [label, "", "", "", field])
+        write_strings(ws, row, 0, [label, "", "", "", field], f.wrap)
         write_strings(ws, row, PARAM_FIRST_VEHICLE_COL, texts, f.wrap)
         row += 1
     cells = _Cells(vehicles)
@@ -220,8 +221,8 @@ def _write_constants(wb, ws, f: Formats, row: int, constants: dict[str, float]) 
 def _write_model_lists(wb, ws, f: Formats, row: int) -> int:
     """The models each dropdown offers (its source), with their equations."""
     for aspect in ("rolling_resistance", "rotating_masses"):
-        ws.write_string(row, 0, f"{ASPECTS[aspect].title} models (the dropdown's list)", f.head)
-        ws.write_string(row, PARAM_FIRST_VEHICLE_COL, "model", f.head)
+        ws.write_string(row, 0, f"{ASPECTS[aspect].title} models (the dropdown's list)", f.bold)
+        ws.write_string(row, PARAM_FIRST_VEHICLE_COL, "model", f.bold)
         row += 1
         options = of_aspect(aspect)
         for k, m in enumerate(options):
