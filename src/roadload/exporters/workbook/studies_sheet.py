@@ -176,11 +176,11 @@ def _write_study(ws, f: Formats, row: int, study: StudyResult, goal_cells, wb):
     row += 1
     ws.write_string(row, 0, f"id: {study.id} (kind: {study.kind}; {VALUE_NOTE})", f.sub)
     row += 1
-    for line in _sentences(study, goal_cells):
+    table, same = _split_constant(study)
+    for line in [*_sentences(study, goal_cells), *same]:
         fit_row(ws, row, [(line, TEXT_WIDTH)])
         ws.merge_range(row, 0, row, TEXT_COLUMNS - 1, line, f.wrap)
         row += 1
-    table = study.table
     columns = [str(c) for c in table.columns]
     chart_at = row + 1
     has_chart = wb is not None and isinstance(study, SweepResult | SolveResult)
@@ -206,6 +206,34 @@ def _write_study(ws, f: Formats, row: int, study: StudyResult, goal_cells, wb):
     if has_chart:
         _study_chart(wb, ws, study, columns, head + 1, row - 1, chart_at, formats)
     return row + 1, len(columns)
+
+
+KEPT = ("fuel_l_100km", "hybrid_fuel_l_100km", "target")
+"""Columns a study's table keeps even when they do not change (its chart draws them)."""
+
+
+def _split_constant(study: StudyResult):
+    """(the table without the columns that hold one value in every row, a sentence
+    giving those values): a 13-row sweep need not repeat its vehicle 13 times."""
+    table = study.table
+    if len(table) < 3:
+        return table, []
+    keep = {getattr(study, "column", None), getattr(study, "figure", None), *KEPT}
+    same = []
+    for c in table.columns:
+        values = table[c].tolist()
+        if str(c) in keep or len({repr(v) for v in values}) != 1:
+            continue
+        value = values[0]
+        if isinstance(value, float):
+            text = f"{value:.6g}" if math.isfinite(value) else "none"
+        else:
+            text = str(value)
+        same.append((c, f"{column_label(str(c), study)} {text}"))
+    if not same:
+        return table, []
+    sentence = "The same in every row: " + "; ".join(t for _, t in same) + "."
+    return table.drop(columns=[c for c, _ in same]), [sentence]
 
 
 def _runs(table, first: int) -> list[tuple[str, int, int]]:
