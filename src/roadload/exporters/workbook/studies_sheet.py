@@ -33,6 +33,8 @@ TEXT_WIDTH = 14 * TEXT_COLUMNS
 CHART_ROWS = 16
 SIGNIFICANT = 4
 """Significant digits a number keeps at least."""
+EXTRA_DIGITS = 4
+"""Digits beyond SIGNIFICANT that a column may take to tell its values apart."""
 FIELDS = {f.name: f for f in (*SUMMARY_FIELDS, *REFERENCE_FIELDS)}
 COLUMN_LABELS = {
     "vehicle": ("Vehicle (id)", ""),
@@ -73,11 +75,13 @@ def decimals_for(values: Sequence[float]) -> int:
         return 2
     top = float(np.max(np.abs(x)))
     base = SIGNIFICANT - 1 - (math.floor(math.log10(top)) if top > 0 else 0)
-    distinct = len(set(x.tolist()))
-    for d in range(max(0, base), 11):
+    # values within rounding noise of each other (1e-16 against 0) count as one
+    finest = min(10, max(0, base) + EXTRA_DIGITS)
+    distinct = len(set(np.round(x, finest).tolist()))
+    for d in range(max(0, base), finest + 1):
         if len(set(np.round(x, d).tolist())) == distinct:
             return d
-    return 10
+    return finest
 
 
 def number_format(values: Sequence[float]) -> str:
@@ -293,7 +297,18 @@ def _study_chart(wb, ws, study, columns, first, last, at_row, formats) -> None:
         }
     )
     y_unit = FIELDS[wanted[0][0]].unit if wanted[0][0] in FIELDS else ""
-    chart.set_y_axis({"name": y_unit, "num_format": "0.00", "major_gridlines": {"visible": True}})
+    ys = [
+        v
+        for name, *_ in wanted
+        if name in columns
+        for v in study.table[name].tolist()
+        if isinstance(v, float) and math.isfinite(v)
+    ]
+    y_axis = {"name": y_unit, "num_format": "0.00", "major_gridlines": {"visible": True}}
+    if ys:  # the values' own range, not from 0: a sweep's change is what it shows
+        span = (max(ys) - min(ys)) or abs(max(ys)) or 1.0
+        y_axis |= {"min": min(ys) - 0.1 * span, "max": max(ys) + 0.1 * span}
+    chart.set_y_axis(y_axis)
     chart.set_legend({"position": "bottom"})
     chart.set_size({"width": 720, "height": CHART_ROWS * 20})
     ws.insert_chart(at_row, 0, chart, {"x_offset": 5, "y_offset": 0})
