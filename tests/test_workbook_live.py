@@ -348,3 +348,27 @@ def test_the_about_sheet_shows_real_formulas_and_where_things_are(live):
     assert "base_mu_s+base_mu_k*B7/3.6" in text  # Eq. (4) with the defined names
     assert "air_density_kg_m3" in text and "base_drag_coefficient" in text
     assert "Where things are" in text and "dropdown" in text and "Goal Seek" not in text
+
+
+def test_the_summarys_reference_values_are_validated_inputs(tmp_path):
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SOURCE_DATE_EPOCH", "1700000000")
+        result = roadload.run_scenario(
+            roadload.load_scenario(ROOT / "scenarios" / "paper_table1.yaml")
+        )
+        (path,) = write_workbook(result, tmp_path, report_context(result))
+    wb = openpyxl.load_workbook(path)
+    ws = wb["Summary"]
+    rules = _validations(ws)
+    inputs = [
+        c
+        for row in ws.iter_rows()
+        for c in row
+        if isinstance(c.value, float) and c.fill.fgColor.rgb not in (None, "00000000")
+    ]
+    assert len(inputs) >= 2  # the paper's reference and published values
+    for c in inputs:
+        dv = rules.get(c.coordinate)
+        assert dv is not None and dv.type == "decimal", c.coordinate
+        assert "L/100 km" in dv.prompt or "%" in dv.prompt
+    wb.close()

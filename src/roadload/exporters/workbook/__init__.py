@@ -11,17 +11,25 @@ flat on large scenarios). Sheets, in order:
   every number the engine read (:attr:`roadload.run.ScenarioResult.vehicles`)
   and the scenario constants. Each value is a defined name
   (``ref_1200_mass_kg``, ``g_m_s2``...), and these cells are the only inputs
-  the formulas read;
-* ``Summary`` (:mod:`.summary_sheet`): per cycle and per phase, every figure
-  a formula over the vehicle x cycle sheets (Eq. 17, 18, 20);
+  the formulas read; each has the schema's range as data validation
+  (:mod:`.validation`). Each vehicle's rolling-resistance and rotating-mass
+  model is a dropdown the model-dependent columns CHOOSE their formula by, and
+  every model's parameters have a cell for every vehicle
+  (:mod:`.input_cells`); a variant's inherited parameters are formulas of its
+  parent's cells;
+* ``Summary`` (:mod:`.summary_sheet`): the answer first (L/100 km
+  conventional and mild hybrid, saving, references, with a bar chart), then per
+  cycle and per phase every figure a formula over the vehicle x cycle sheets
+  (Eq. 17, 18, 20);
 * one sheet per vehicle x cycle (:mod:`.cycles_sheets`): time, speed and
   grade as values, every other column of :data:`roadload.columns.COLUMNS` a
-  formula compiled (:mod:`.formulas`) from the template of
-  :func:`roadload.columns.computation` for the models the vehicle used, with
-  three native charts beside the table;
+  formula compiled (:mod:`.formulas`) from the registry's templates for the
+  vehicle's models, with four native charts beside the table (speed,
+  acceleration, cumulative work, cumulative fuel, with the phase starts);
 * ``Studies`` (:mod:`.studies_sheet`, only when the scenario has studies):
-  their tables, as values, and the studies that could not run with the
-  reason, in the file's order.
+  one table per study for people (units, digits by significance, a chart per
+  sweep and solve, a solve's Goal Seek recipe), as values, and the studies
+  that could not run with the reason, in the file's order.
 
 The About sheet also lists the run's warnings, the files of other formats
 that are older than this run's inputs, and the facts of every cycle's trace
