@@ -13,7 +13,12 @@ from pathlib import Path
 import openpyxl
 
 from roadload.exporters.workbook import DATA_FIRST_ROW, DATA_NAME_ROW, FIXED_SHEETS
+from roadload.exporters.workbook.input_cells import cell_parameters, model_number, switchable
+from roadload.exporters.workbook.layout import PARAM_FIRST_VEHICLE_COL, index_key
 from roadload.run import ScenarioResult
+
+PARAM_HEAD_ROW = 3
+"""0-based row of the Parameters sheet's heading (vehicle ids from column F)."""
 
 REL_TOL = 1e-9
 """Relative tolerance: LibreOffice and numpy both compute in IEEE doubles, but may
@@ -77,15 +82,18 @@ def expected_values(sheets: dict[str, list[list]], result: ScenarioResult) -> di
         (r["vehicle"], r["cycle"], r["phase"]): r for r in result.phases.to_dict(orient="records")
     }
     for title, rows in sheets.items():
+        if title == "Parameters":
+            out |= _parameter_values(rows, result)
+            continue
         if title in FIXED_SHEETS and title != "Summary":
             continue
         if title == "Summary":
             r = 0
             while r < len(rows):
                 head = rows[r]
-                if head and head[0] == "vehicle":
+                if head and head[0] == "vehicle":  # a table's id row, the last header row
                     names = [str(x) if x is not None else "" for x in head]
-                    r += 4
+                    r += 1
                     while r < len(rows) and rows[r] and rows[r][0] is not None:
                         rec = dict(zip(names, rows[r], strict=False))
                         if "phase" in names:
@@ -110,6 +118,52 @@ def expected_values(sheets: dict[str, list[list]], result: ScenarioResult) -> di
             for i, v in enumerate(col):
                 out[(title, _coord(DATA_FIRST_ROW + i, j))] = float(v)
     return out
+
+
+def _parameter_value(result: ScenarioResult, vehicle_id: str, field: str):
+    """What a Parameters cell must show: the vehicle's value, or its parent's."""
+    vehicle = result.vehicles[vehicle_id]
+    for aspect in switchable(vehicle):
+        if field == index_key(aspect):
+            return float(model_number(vehicle, aspect))
+    if field in vehicle.parameters:
+        return float(vehicle.parameters[field])
+    if vehicle.parent is not None:
+        return _parameter_value(result, vehicle.parent, field)
+    value = cell_parameters(vehicle).get(field)
+    return None if value is None else float(value)
+
+
+def _parameter_values(rows, result: ScenarioResult) -> dict:
+    """{(Parameters, coordinate): value} of every vehicle cell of the Parameters sheet."""
+    out = {}
+    ids = rows[PARAM_HEAD_ROW][PARAM_FIRST_VEHICLE_COL:]
+    for r, row in enumerate(rows):
+        if r <= PARAM_HEAD_ROW or len(row) <= 4 or not isinstance(row[4], str):
+            continue
+        for j, vid in enumerate(ids):
+            if vid not in result.vehicles:
+                continue
+            want = _parameter_value(result, vid, row[4])
+            # (None: an empty cell; a formula of it, an inherited one, shows 0)
+            out[("Parameters", _coord(r, PARAM_FIRST_VEHICLE_COL + j))] = want or 0.0
+    return out
+
+
+def summary_column(rows: list[list], name: str, phase: bool = False) -> list:
+    """The values of column id ``name`` of the Summary's first per-cycle (or per-phase)
+    table holding it, read from the table's id row down to its first empty row."""
+    for r, head in enumerate(rows):
+        if not head or head[0] != "vehicle" or name not in head or ("phase" in head) != phase:
+            continue
+        out = []
+        j = head.index(name)
+        for row in rows[r + 1 :]:
+            if not row or row[0] is None:
+                break
+            out.append(row[j])
+        return out
+    raise KeyError(name)
 
 
 def cell(sheets: dict[str, list[list]], sheet: str, coord: str):
