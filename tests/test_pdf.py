@@ -291,8 +291,10 @@ def test_summary_rows_are_printed_as_in_the_summary(paper, paper_result):
     text = "\n".join(paper[1])
     for row in paper_result.summary.itertuples():
         # one line of the summary table: cycle, distance, conventional and hybrid L/100 km
+        # (the vehicle column prints the vehicle's name, which may wrap over two lines)
+        assert paper_result.vehicles[row.vehicle].name.split()[0] in text
         pattern = (
-            rf"{re.escape(row.vehicle)} {re.escape(row.cycle)} {row.distance_km:.3f} "
+            rf"{re.escape(row.cycle)} {row.distance_km:.3f} "
             rf"{row.fuel_l_100km:.2f} {row.hybrid_fuel_l_100km:.2f} {row.fuel_saving_pct:.2f}"
         )
         assert re.search(pattern, text), pattern
@@ -315,7 +317,8 @@ def test_figures_and_tables_are_numbered_in_order(paper):
     for kind in ("Figure", "Table"):
         numbers = [int(n) for n in re.findall(rf"^{kind} (\d+)\. ", text, flags=re.M)]
         assert numbers == list(range(1, len(numbers) + 1)), kind
-    assert len(re.findall(r"^Figure \d+\. ", text, flags=re.M)) == 16
+    # 16 of the results and one speed figure per appendix cycle (4)
+    assert len(re.findall(r"^Figure \d+\. ", text, flags=re.M)) == 20
 
 
 def test_contents_gives_the_pages_of_the_sections(paper):
@@ -503,8 +506,10 @@ def test_a_scenario_whose_only_studies_failed_has_a_studies_section():
     assert result.studies == [] and len(result.failed_studies) == 1
     context = {**report_context(result), "build_time": BUILT}
     ctx, _ = pdf_exporter.document(result, context)
-    assert [s.heading.title for s in ctx.studies.studies] == ["Broken sweep (could not run)"]
-    assert ctx.studies.studies[0].failed and "unknown field 'x'" in ctx.studies.studies[0].reason
+    assert [s.heading.title for s in ctx.studies[0].studies] == ["Broken sweep (could not run)"]
+    assert (
+        ctx.studies[0].studies[0].failed and "unknown field 'x'" in ctx.studies[0].studies[0].reason
+    )
     studies = next(s for s in ctx.contents if s.title == "Studies")
     assert [c.title for c in studies.children] == ["Broken sweep (could not run)"]
     html = pdf_exporter.render_html(ctx)

@@ -340,7 +340,7 @@ def time_axis(ax, t: np.ndarray):
 
 
 DRAWS: dict[str, tuple[str, ...]] = {
-    "speed_accel": ("time_s", "speed_kmh", "accel_m_s2"),
+    "speed_accel": ("time_s", "speed_kmh", "accel_m_s2", "grade"),
     "speed_distance": ("time_s", "speed_kmh", "distance_km"),
     "work_loads": ("time_s", "work_inertia_j", "work_rolling_j", "work_aero_j", "work_grade_j"),
     "work_split": ("time_s", "traction_work_j", "recoverable_work_j"),
@@ -364,19 +364,25 @@ trace draws: its job's data holds these (and the cycle's phases), no other colum
 
 
 def speed_accel(d: dict) -> str:
-    """Figure 2: speed and acceleration vs time (two panels, one time axis)."""
+    """Figure 2: speed and acceleration vs time, and the grade where the cycle has one."""
     with matplotlib.rc_context(RC):
-        fig = new_figure(3.2)
-        ax1, ax2 = fig.subplots(2, 1, sharex=True)
+        graded = bool(np.any(d["grade"] != 0))
+        fig = new_figure(d.get("height_in", 3.2) * (1.4 if graded else 1.0))
+        axes = fig.subplots(3 if graded else 2, 1, sharex=True)
+        ax1, ax2 = axes[0], axes[1]
         t = d["time_s"]
+        if graded:
+            trace(axes[2], t, d["grade"] * 100.0, color=COLORS["grade"], lw=0.9)
+            axes[2].axhline(0, color="#888888", lw=0.5)
+            axes[2].set_ylabel(f"Grade {symbol_tex('p')} [%]")
         trace(ax1, t, d["speed_kmh"], color=COLORS["speed"])
         ax1.set_ylabel(axis_label("speed_kmh", "Speed"))
         ax1.set_ylim(bottom=0)
         trace(ax2, t, d["accel_m_s2"], color=COLORS["accel"], lw=0.6)
         ax2.axhline(0, color="#888888", lw=0.5)
         ax2.set_ylabel(axis_label("accel_m_s2", "Acceleration"))
-        shade_phases((ax1, ax2), d["phases"])
-        time_axis(ax2, t)
+        shade_phases(tuple(axes), d["phases"])
+        time_axis(axes[-1], t)
         return to_svg(fig)
 
 
@@ -502,8 +508,11 @@ def _fuel_marks(ax, d: dict, ends: list[int]):
     """Mark the cumulative fuel at the phase ends, conventional and hybrid.
 
     The values go in a block just left of and above the conventional point:
-    both curves only rise, so that corner holds no curve of this cycle.
+    both curves only rise, so that corner holds no curve of this cycle. A
+    block that would overlap the one of an earlier phase end is lifted above it.
     """
+    placed: list[tuple[float, float]] = []  # (x, bottom) of each block [pt]
+    points = 72.0 / ax.figure.dpi
     for i in ends:
         x = float(d["time_s"][i])
         dist = float(d["distance_km"][i])
@@ -516,11 +525,16 @@ def _fuel_marks(ax, d: dict, ends: list[int]):
             else:
                 lines.append((f"{y:.3f} L", COLORS[kind]))
         y = float(d["fuel_cum_l"][i])
+        px, py = (v * points for v in ax.transData.transform((x, y)))
+        lift = 3.0
+        while any(abs(px - qx) < 82 and abs(py + lift - qy) < 19 for qx, qy in placed):
+            lift += 19.0
+        placed.append((px, py + lift))
         for k, (text, color) in enumerate(reversed(lines)):
             ax.annotate(
                 text,
                 (x, y),
-                xytext=(-3, 3 + 8.5 * k),
+                xytext=(-3, lift + 8.5 * k),
                 textcoords="offset points",
                 ha="right",
                 va="bottom",
@@ -604,6 +618,7 @@ def figure_functions() -> dict[str, Callable[[dict], str]]:
             charts.study_lines,
             charts.study_sweep,
             charts.study_series,
+            charts.variants_overlay,
             equation,
         )
     }
@@ -664,5 +679,6 @@ _COST = {
     "study_lines": 2.0,
     "study_sweep": 2.0,
     "study_series": 2.5,
+    "variants_overlay": 5.0,
 }
 """Relative drawing time of each figure (measured), to schedule the long ones first."""

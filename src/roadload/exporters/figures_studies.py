@@ -17,6 +17,7 @@ from .figures import (
     VEHICLE_COLORS,
     mpl_text,
     new_figure,
+    shade_phases,
     time_axis,
     to_svg,
     trace,
@@ -28,6 +29,7 @@ DRAWS: dict[str, tuple[str, ...]] = {
     "study_lines": ("fuel_l_100km", "hybrid_fuel_l_100km"),
     "study_sweep": ("fuel_l_100km", "hybrid_fuel_l_100km"),
     "study_series": (),
+    "variants_overlay": (),
 }
 """Summary fields (:data:`roadload.columns.SUMMARY_FIELDS`) each chart draws; a study
 series draws the signals its job names."""
@@ -153,7 +155,7 @@ def study_sweep(d: dict) -> str:
             )
         ax.set_xlabel(mpl_text(d["xlabel"]))
         ax.set_ylabel(f"Consumption [{unit_text('L/100 km')}]")
-        ax.legend(loc="best", fontsize=6.5)
+        fig.legend(loc="outside lower center", ncols=2, fontsize=6.5)
         return to_svg(fig)
 
 
@@ -165,8 +167,42 @@ def study_series(d: dict) -> str:
         t = np.asarray(d["t"], dtype=float)
         for k, line in enumerate(d["lines"]):
             color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
-            trace(ax, t, line["y"], lw=0.7, color=color, label=mpl_text(line["label"]))
+            ls = LINE_STYLES[k % len(LINE_STYLES)]
+            trace(ax, t, line["y"], lw=0.8, ls=ls, color=color, label=mpl_text(line["label"]))
         time_axis(ax, t)
-        ax.set_ylabel(mpl_text(d["ylabel"]))
-        ax.legend(loc="upper left", fontsize=6.5)
+        ax.set_ylabel(d["ylabel"])  # built by axis_label: mathtext on purpose, not user text
+        fig.legend(loc="outside lower center", ncols=min(len(d["lines"]), 3), fontsize=6.5)
+        return to_svg(fig)
+
+
+LINE_STYLES = ("-", "--", "-.", ":")
+"""Line styles of lines that may coincide: told apart where the colours overlap."""
+
+
+def variants_overlay(d: dict) -> str:
+    """Every vehicle on the main cycle: cumulative fuel, wheel force, force minus baseline's."""
+    with matplotlib.rc_context(RC):
+        fig = new_figure(5.2)
+        ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True, height_ratios=(1.3, 1.0, 0.8))
+        t = np.asarray(d["t"], dtype=float)
+        base = next((ln for ln in d["lines"] if ln.get("baseline")), d["lines"][0])
+        for k, line in enumerate(d["lines"]):
+            color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
+            label = mpl_text(line["label"])
+            trace(ax1, t, line["fuel_cum_l"], color=color, lw=1.1, label=label)
+            trace(ax1, t, line["hybrid_fuel_cum_l"], color=color, lw=1.1, ls="--")
+            ls = LINE_STYLES[k % len(LINE_STYLES)]
+            if line is base:
+                trace(ax2, t, line["force_wheel_n"], color=color, lw=0.6)
+            diff = np.asarray(line["force_wheel_n"]) - np.asarray(base["force_wheel_n"])
+            trace(ax3, t, diff, color=color, lw=0.7, ls=ls)
+        ax1.set_ylabel(f"Cumulative fuel [{unit_text('L')}]")
+        ax2.set_ylabel("Baseline's wheel force\n" + f"[{unit_text('N')}]")
+        ax3.set_ylabel(f"Minus baseline [{unit_text('N')}]")
+        ax2.axhline(0, color="#888888", lw=0.5)
+        ax3.axhline(0, color="#888888", lw=0.5)
+        shade_phases((ax1, ax2, ax3), d["phases"])
+        time_axis(ax3, t)
+        handles, labels = ax1.get_legend_handles_labels()
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 2))
         return to_svg(fig)

@@ -22,7 +22,7 @@ from typing import Any
 
 from markupsafe import Markup
 
-from .format import symbol_html, unit_html
+from .format import DIMENSIONLESS, symbol_html, unit_html
 
 
 def doc(help: str, default: Any = MISSING, template: bool = True):
@@ -74,7 +74,8 @@ class Column:
 
 
 def column(label: str, unit: str = "", symbol: str = "", numeric: bool = True) -> Column:
-    """A column, with its symbol and unit typeset."""
+    """A column, with its symbol and unit typeset (no unit for a dimensionless one)."""
+    unit = "" if unit in DIMENSIONLESS else unit
     return Column(
         label, unit, symbol, numeric, symbol_html(symbol) if symbol else Markup(""), unit_html(unit)
     )
@@ -208,10 +209,25 @@ class SummarySection:
     heading: Heading = doc("the Summary section")
     problems: Problems = doc("the notes shown on the summary page, when there are any")
     table: Table = doc("consumption per vehicle and cycle")
+    comparison: tuple[Table, ...] = doc(
+        "the source's values beside this tool's and Eq. (18) against the other model "
+        "(none without references)"
+    )
+    headlines: tuple[str, ...] = doc("the answer of each solve study, one sentence each")
     phase_figure: Figure = doc("consumption per phase, by cycle and vehicle")
     has_references: bool = doc("whether the scenario gives reference values (Eq. (18))")
     n_vehicles: int = doc("vehicles of the scenario")
     n_cycles: int = doc("cycles of the scenario")
+
+
+@dataclass(frozen=True)
+class VariantsSection:
+    heading: Heading = doc("the section comparing the vehicles")
+    baseline: str = doc("the baseline's name")
+    baseline_id: str = doc("the baseline's id")
+    differs: tuple[Fact, ...] = doc("each other vehicle's name and what it changes")
+    table: Table = doc("each vehicle's key figures and their difference from the baseline's")
+    overlay: Figure = doc("every vehicle's cumulative fuel and wheel force on the main cycle")
 
 
 @dataclass(frozen=True)
@@ -247,7 +263,12 @@ class ConstantsSection:
 @dataclass(frozen=True)
 class VehiclesSection:
     heading: Heading = doc("the Vehicles section")
-    vehicles: tuple[VehicleSection, ...] = doc("one subsection per vehicle, in file order")
+    vehicles: tuple[VehicleSection, ...] = doc(
+        "one subsection per vehicle, in file order (none when the vehicles are compared)"
+    )
+    comparison: tuple[Table, ...] = doc(
+        "with several vehicles: one table of every vehicle's parameters, the differences marked"
+    )
     constants: ConstantsSection = doc("the constants, after the vehicles")
 
 
@@ -325,6 +346,7 @@ class AppendixVehicle:
 class AppendixCycle:
     heading: Heading = doc("the cycle's subsection")
     cycle: CycleInfo = doc("the cycle")
+    speed: Figure = doc("its speed and acceleration, and its grade where it has one")
     vehicles: tuple[AppendixVehicle, ...] = doc("each vehicle on it")
 
 
@@ -345,11 +367,12 @@ class Report:
     contents: tuple[TocEntry, ...] = doc("the table of contents (from :mod:`.numbering`)")
     inputs: InputsSection = doc("Section 1: the report and its inputs")
     summary: SummarySection = doc("Section 2: summary")
+    variants: tuple[VariantsSection, ...] = doc("the vehicles compared (none for one vehicle)")
     vehicles: VehiclesSection = doc("Section 3: vehicles and constants")
     method: MethodSection = doc("Section 4: method")
     main: MainSection = doc("Section 5: the main cycle")
-    studies: StudiesSection = doc("Section 6: studies")
-    appendix: AppendixSection = doc("Section 7: the other cycles")
+    studies: tuple[StudiesSection, ...] = doc("the studies (none when the scenario has none)")
+    appendix: tuple[AppendixSection, ...] = doc("the other cycles (none for a single cycle)")
 
     def variables(self) -> dict[str, Any]:
         """The template's variables: the fields, by name."""

@@ -19,9 +19,26 @@ DECIMALS = {"L/100 km": 2, "%": 2, "km": 3, "s": 0, "L": 3, "MJ": 3, "N": 0, "kg
 """Decimals printed for a value by its unit; other numbers get 4 significant digits."""
 
 
+DIMENSIONLESS = ("", "-", "1")
+"""How the registries write a dimensionless unit: printed as nothing (a header) or "–"."""
+
+
 def unit_html(unit: str) -> str:
-    """A registry unit for print (``m/s2`` -> ``m/s²``); ``-`` stays for dimensionless."""
-    return figs.unit_text(unit)
+    """A registry unit for print (``m/s2`` -> ``m/s²``); a dimensionless one as "–"."""
+    return "\u2013" if unit in DIMENSIONLESS else figs.unit_text(unit)
+
+
+def with_unit(text: str, unit: str) -> str:
+    """A value and its unit in a sentence (``1550 kg``); no unit for a dimensionless one."""
+    return text if unit in DIMENSIONLESS else f"{text} {figs.unit_text(unit)}"
+
+
+def _no_minus_zero(out: str) -> str:
+    """``-0.00`` and ``-0`` print as a zero: a value that rounds to 0 has no sign."""
+    try:
+        return out.lstrip("-") if float(out) == 0 else out
+    except ValueError:
+        return out
 
 
 def symbol_html(symbol: str) -> Markup:
@@ -63,9 +80,27 @@ def fmt(value, unit: str = "") -> str:
     if not math.isfinite(v):
         return "\u2013"
     if unit in DECIMALS:
-        out = f"{v:.{DECIMALS[unit]}f}"
-        return out.lstrip("-") if float(out) == 0 else out
-    return f"{v:.4g}"
+        return _no_minus_zero(f"{v:.{DECIMALS[unit]}f}")
+    return _no_minus_zero(f"{v:.4g}")
+
+
+def significant(value: float, unit: str = "", digits: int = 4) -> str:
+    """A solved or swept value with the digits that tell it apart: 1578.6 kg, 0.2949."""
+    v = float(value)
+    if unit == "kg" or abs(v) >= 1000:
+        return _no_minus_zero(f"{v:.1f}")
+    return _no_minus_zero(f"{v:.{digits}g}")
+
+
+def distinct(values, digits: int = 3) -> int:
+    """The decimals that print the values apart, with at least ``digits`` significant."""
+    vals = sorted({float(v) for v in values if math.isfinite(float(v))})
+    top = max((abs(v) for v in vals), default=0.0)
+    start = max(0, digits - 1 - math.floor(math.log10(top))) if top > 0 else 0
+    for d in range(start, 10):
+        if len({f"{v:.{d}f}" for v in vals}) == len(vals):
+            return d
+    return 10
 
 
 def fmt_parameter(value: float) -> Markup:

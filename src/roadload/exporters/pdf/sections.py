@@ -19,12 +19,14 @@ from ...models import ASPECTS, Equation, Model
 from ...problems import StudyFailure
 from ...resolved import VehicleInputs, constant_rows
 from ...run import ScenarioResult
+from ...study_results import SolveResult
 from .. import figures as figs
 from .. import notes
 from . import context as c
 from .format import FIELD_BY_NAME, capital, fmt, fmt_parameter, symbol_html, unit_html
 from .numbering import number
-from .studies import failed_study_section, study_section
+from .studies import failed_study_section, solve_headline, study_section
+from .variants import parameter_comparison, variants_section
 
 
 def _vehicle_label(vehicle: VehicleInputs) -> str:
@@ -94,37 +96,118 @@ def method_section(result: ScenarioResult, eqs: Equations, has_refs: bool) -> c.
 
 def _summary_table(result: ScenarioResult) -> c.Table:
     s = result.summary
-    has_refs = "reference_fuel_l_100km" in s.columns
     names = ["distance_km", "fuel_l_100km", "hybrid_fuel_l_100km", "fuel_saving_pct"]
-    if has_refs:
-        names += [
-            "reference_fuel_l_100km",
-            "diff_pct",
-            "reference_hybrid_fuel_l_100km",
-            "hybrid_diff_pct",
-        ]
     columns = [c.column("Vehicle", numeric=False), c.column("Cycle", numeric=False)]
     for n in names:
         f = FIELD_BY_NAME[n]
-        label = capital(f.description) + (f", {f.equation}" if n.endswith("diff_pct") else "")
-        columns.append(c.column(label, f.unit))
+        columns.append(c.column(capital(f.description), f.unit))
     rows = []
     for rec in s.to_dict(orient="records"):
-        cells = [rec["vehicle"], rec["cycle"]]
+        cells = [vehicle_name(result, rec["vehicle"]), rec["cycle"]]
         cells += [fmt(rec[n], FIELD_BY_NAME[n].unit) for n in names]
         rows.append(c.Row(tuple(cells), False))
-    note = ""
-    if has_refs:
-        sources = sorted({str(x) for x in s["reference_source"] if isinstance(x, str) and x})
-        if sources:
-            note = "References: " + "; ".join(sources) + "."
     return c.table(
         "Fuel consumption per vehicle and cycle, conventional and mild hybrid.",
         columns,
         rows,
-        note,
-        size="small" if has_refs else "",
+        phase_note(s),
     )
+
+
+def vehicle_name(result: ScenarioResult, vid: str) -> str:
+    """A vehicle's name (its id when it has none): what tables and headings print."""
+    v = result.vehicles.get(vid)
+    return v.name if v is not None else vid
+
+
+_COMPARED = (
+    ("conventional", "fuel_l_100km", "published_fuel_l_100km", "published_delta_pct",
+     "reference_fuel_l_100km", "diff_pct", "published_diff_pct"),
+    ("mild hybrid", "hybrid_fuel_l_100km", "published_hybrid_fuel_l_100km",
+     "published_hybrid_delta_pct", "reference_hybrid_fuel_l_100km", "hybrid_diff_pct",
+     "published_hybrid_diff_pct"),
+)  # fmt: skip
+
+
+def _sources(s: pd.DataFrame, column: str) -> list[str]:
+    if column not in s.columns:
+        return []
+    return sorted({str(x) for x in s[column] if isinstance(x, str) and x})
+
+
+def comparison_table(result: ScenarioResult) -> tuple[c.Table, ...]:
+    """The source's value | this tool | Δ, beside Eq. (18) against the other model."""
+    s = result.summary
+    if "reference_fuel_l_100km" not in s.columns and "published_fuel_l_100km" not in s.columns:
+        return ()
+    s = s.reindex(columns=[*s.columns, *(n for row in _COMPARED for n in row[1:] if n not in s)])
+    s = s[s["reference_fuel_l_100km"].notna() | s["published_fuel_l_100km"].notna()]
+    if s.empty:
+        return ()
+    u = "L/100 km"
+    columns = [
+        c.column("Vehicle", numeric=False),
+        c.column("Cycle", numeric=False),
+        c.column("Consumption", numeric=False),
+        c.column("Source's value (this method)", u),
+        c.column("This tool", u),
+        c.column("Δ this tool vs source", "%"),
+        c.column("Other model (reference)", u),
+        c.column("Eq. (18), this tool", "%"),
+        c.column("Eq. (18), source printed", "%"),
+    ]
+    rows = []
+    for rec in s.to_dict(orient="records"):
+        for kind, ours, pub, delta, ref, diff, pdiff in _COMPARED:
+            cells = [vehicle_name(result, rec["vehicle"]), rec["cycle"], kind]
+            cells += [fmt(rec[pub], u), fmt(rec[ours], u), _signed(rec[delta])]
+            cells += [fmt(rec[ref], u), _signed(rec[diff]), _signed(rec[pdiff])]
+            rows.append(c.Row(tuple(cells), False))
+    notes_ = []
+    if src := _sources(s, "published_source"):
+        notes_.append("Source's value: " + "; ".join(src) + ".")
+    if src := _sources(s, "reference_source"):
+        notes_.append("Other model: " + "; ".join(src) + ".")
+    notes_.append(
+        "Δ = (this tool − source) / source · 100; Eq. (18) = (reference − "
+        "estimate) / reference · 100, negative when the estimate is higher. '–': "
+        "not given."
+    )
+    return (
+        c.table(
+            "This tool against the values its source printed for the same method, and both "
+            "against the other model (Eq. (18)).",
+            columns,
+            rows,
+            " ".join(notes_),
+            size="small",
+        ),
+    )
+
+
+def _signed(value) -> str:
+    text = fmt(value, "%")
+    return text if text.startswith(("-", "\u2013")) or text == "0.00" else "+" + text
+
+
+NEGATIVE_NOTE = (
+    "A negative mild-hybrid value or a saving above 100 % is not an error: the method credits "
+    "the recovered braking energy to the interval where it is recovered (Eq. (20)), so a "
+    "phase that recovers more than it burns (a descent, a stop) has a negative hybrid "
+    "consumption and the cumulative hybrid fuel falls there. The whole cycle's values, and "
+    "the values from the start, are what a hybrid would burn."
+)
+
+
+def phase_note(table: pd.DataFrame) -> str:
+    """The note a table of phases needs when a hybrid value is negative or a saving > 100 %."""
+    odd = False
+    for name in ("hybrid_fuel_l_100km", "hybrid_fuel_l"):
+        if name in table.columns:
+            odd |= bool((table[name].round(6) < 0).any())
+    if "fuel_saving_pct" in table.columns:
+        odd |= bool((table["fuel_saving_pct"] > 100.0 + 1e-9).any())
+    return NEGATIVE_NOTE if odd else ""
 
 
 def _phase_figure(result: ScenarioResult) -> c.Figure:
@@ -150,10 +233,12 @@ def _phase_figure(result: ScenarioResult) -> c.Figure:
                 "hybrid": hyb,
             }
         )
+    note = " " + NEGATIVE_NOTE if phase_note(ph) else ""
+    names = [vehicle_name(result, v) for v in vehicles]
     return c.Figure(
         "Consumption per phase and over the whole cycle, by cycle and vehicle: conventional "
-        "(solid) and mild hybrid (hatched).",
-        ("phase_bars", {"panels": panels, "vehicles": vehicles}),
+        "(solid) and mild hybrid (hatched)." + note,
+        ("phase_bars", {"panels": panels, "vehicles": names}),
     )
 
 
@@ -168,10 +253,13 @@ def problems(result: ScenarioResult, context: dict) -> c.Problems:
 
 
 def summary_section(result: ScenarioResult, context: dict) -> c.SummarySection:
+    headlines = tuple(solve_headline(s) for s in result.studies if isinstance(s, SolveResult))
     return c.SummarySection(
         c.Heading("Summary", 1),
         problems(result, context),
         _summary_table(result),
+        comparison_table(result),
+        headlines,
         _phase_figure(result),
         "reference_fuel_l_100km" in result.summary.columns,
         len(result.vehicles),
@@ -230,9 +318,11 @@ def vehicles_section(result: ScenarioResult, eqs: Equations) -> c.VehiclesSectio
         ),
         [_parameter_row(p.label, p, v) for p, v in constant_rows(result.constants)],
     )
+    comparison = parameter_comparison(result)
     return c.VehiclesSection(
         c.Heading("Vehicles", 1),
-        tuple(vehicle_section(v, eqs) for v in result.vehicles.values()),
+        () if comparison else tuple(vehicle_section(v, eqs) for v in result.vehicles.values()),
+        comparison,
         c.ConstantsSection(c.Heading("Constants", 2), constants),
     )
 
@@ -293,35 +383,54 @@ def phase_table(result: ScenarioResult, vehicle: VehicleInputs, cycle: Cycle) ->
         c.column(capital(FIELD_BY_NAME[n].description), FIELD_BY_NAME[n].unit)
         for n in _PHASE_FIELDS
     ]
+    columns.append(c.column("Mild hybrid from the start", "L/100 km"))
     rows = []
-    for rec in part.to_dict(orient="records"):
+    fuel = part["hybrid_fuel_l"].cumsum().to_numpy(dtype=float)
+    dist = part["distance_km"].cumsum().to_numpy(dtype=float)
+    for k, rec in enumerate(part.to_dict(orient="records")):
         cells = [rec["phase"], f"{rec['start_s']:g}\u2013{rec['end_s']:g}"]
         cells += [fmt(rec[n], FIELD_BY_NAME[n].unit) for n in _PHASE_FIELDS]
+        cells.append(fmt(fuel[k] / dist[k] * 100.0 if dist[k] > 0 else None, "L/100 km"))
         rows.append(c.Row(tuple(cells), False))
     for rec in whole.to_dict(orient="records"):
         t0, t1 = float(cycle.time_s[0]), float(cycle.time_s[-1])
         cells = ["whole cycle", f"{t0:g}\u2013{t1:g}"]
         cells += [fmt(rec[n], FIELD_BY_NAME[n].unit) for n in _PHASE_FIELDS]
+        cells.append(fmt(rec["hybrid_fuel_l_100km"], "L/100 km"))
         rows.append(c.Row(tuple(cells), True))
     return c.table(
         f"{vehicle.id} on {cycle.name}: consumption per phase and over the whole cycle.",
         columns,
         rows,
+        phase_note(part),
         size="small",
     )
 
 
-def _fuel_caption(vehicle: VehicleInputs, cycle: Cycle, paper: str) -> str:
+def _falls(table: pd.DataFrame) -> bool:
+    """The cumulative hybrid fuel falls somewhere (recovered energy credited, Eq. (20))."""
+    y = table["hybrid_fuel_cum_l"].to_numpy(dtype=float)
+    return bool(y.size > 1 and (y[1:] - y[:-1]).min() < -1e-6)
+
+
+def _fuel_caption(vehicle: VehicleInputs, cycle: Cycle, paper: str, table: pd.DataFrame) -> str:
     phases = "phase ends" if len(cycle.phases) > 1 else "end of the cycle"
     detail = (
         f" Left: detail of the first phase ({cycle.phases[0].name}); right: the whole cycle."
         if len(cycle.phases) > 1
         else ""
     )
+    falls = (
+        " The mild hybrid's curve falls where more braking energy is recovered than fuel "
+        "burnt: the method credits the recovered energy to the interval where it is "
+        "recovered (Eq. (20))."
+        if _falls(table)
+        else ""
+    )
     return (
         f"Cumulative fuel of {vehicle.id} on {cycle.name}, conventional and mild hybrid, "
         f"with the cumulative fuel and the consumption from the start marked at the "
-        f"{phases} ({paper}).{detail}"
+        f"{phases} ({paper}).{detail}{falls}"
     )
 
 
@@ -353,10 +462,16 @@ def _main_vehicle(result: ScenarioResult, v: VehicleInputs, main: Cycle) -> c.Ma
             _series("wheel_force", t, main),
         ),
         c.Figure(
-            _fuel_caption(v, main, "the paper's Figures 11 and 12"),
+            _fuel_caption(v, main, "the paper's Figures 11 and 12", t),
             _series("fuel_cumulative", t, main),
         ),
     )
+
+
+def _trace_words(table: pd.DataFrame) -> str:
+    """What a cycle's speed figure draws: the grade only where the cycle has one."""
+    graded = bool((table["grade"] != 0).any())
+    return "speed, acceleration and grade" if graded else "speed and acceleration"
 
 
 def main_section(result: ScenarioResult) -> c.MainSection:
@@ -368,7 +483,7 @@ def main_section(result: ScenarioResult) -> c.MainSection:
         c.Heading("The cycle", 2),
         cycle_info(main, result.cycle_facts.get(main.name)),
         c.Figure(
-            f"{title}: speed and acceleration vs time (the paper's Figure 2).",
+            f"{title}: {_trace_words(any_table)} vs time (the paper's Figure 2).",
             _series("speed_accel", any_table, main),
         ),
         c.Figure(
@@ -393,7 +508,7 @@ def _appendix_cycle(result: ScenarioResult, k: int, cycle: Cycle) -> c.AppendixC
                 v.name,
                 phase_table(result, v, cycle),
                 c.Figure(
-                    _fuel_caption(v, cycle, paper),
+                    _fuel_caption(v, cycle, paper, t),
                     _series("fuel_cumulative", t, cycle, height_in=fuel_in),
                 ),
                 c.Figure(
@@ -403,23 +518,36 @@ def _appendix_cycle(result: ScenarioResult, k: int, cycle: Cycle) -> c.AppendixC
             )
         )
     info = cycle_info(cycle, result.cycle_facts.get(cycle.name))
-    return c.AppendixCycle(c.Heading(info.title, 2), info, tuple(entries))
+    t = result.table(next(iter(result.vehicles)), cycle.name)
+    speed = c.Figure(
+        f"{info.title}: {_trace_words(t)} vs time.",
+        _series("speed_accel", t, cycle, height_in=2.2),
+    )
+    return c.AppendixCycle(c.Heading(info.title, 2), info, speed, tuple(entries))
 
 
-def appendix_section(result: ScenarioResult) -> c.AppendixSection:
+def appendix_section(result: ScenarioResult) -> tuple[c.AppendixSection, ...]:
+    """The appendix of the other cycles, or none for a single cycle."""
     others = result.scenario.cycles[1:]
-    return c.AppendixSection(
-        c.Heading("Appendix: other cycles", 1),
-        tuple(_appendix_cycle(result, k, cycle) for k, cycle in enumerate(others)),
+    if not others:
+        return ()
+    return (
+        c.AppendixSection(
+            c.Heading("Appendix: other cycles", 1),
+            tuple(_appendix_cycle(result, k, cycle) for k, cycle in enumerate(others)),
+        ),
     )
 
 
-def studies_section(result: ScenarioResult) -> c.StudiesSection:
+def studies_section(result: ScenarioResult) -> tuple[c.StudiesSection, ...]:
+    """The Studies section, or none: a scenario without studies has no page for them."""
     studies = tuple(
         failed_study_section(s) if isinstance(s, StudyFailure) else study_section(s)
         for s in notes.ordered_studies(result)
     )
-    return c.StudiesSection(c.Heading("Studies", 1), studies, bool(result.failed_studies))
+    if not studies:
+        return ()
+    return (c.StudiesSection(c.Heading("Studies", 1), studies, bool(result.failed_studies)),)
 
 
 def inputs_section(context: dict, attachments=()) -> c.InputsSection:
@@ -448,6 +576,7 @@ def document(
         contents=(),
         inputs=inputs_section(context, attachments),
         summary=summary_section(result, context),
+        variants=variants_section(result),
         vehicles=vehicles_section(result, eqs),
         method=method_section(result, eqs, has_refs),
         main=main_section(result),

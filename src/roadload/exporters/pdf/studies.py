@@ -24,7 +24,7 @@ from ...study_results import (
 from .. import figures as figs
 from .. import notes
 from . import context as c
-from .format import axis_text, capital, field_label, fmt, lower
+from .format import axis_text, capital, distinct, field_label, fmt, lower, significant, with_unit
 
 _STUDY_FIGURES = (
     "traction_work_mj",
@@ -74,6 +74,7 @@ def sweep_parts(study: SweepResult) -> Parts:
     df, column = study.table, study.column
     label, _, unit = field_label(column)
     derived = [n for n in ("gamma_at_reference_speed", "overall_ratio") if n in df.columns]
+    digits = distinct(df[column], 3)
     groups = [
         {
             "label": f"{vehicle} / {cycle}",
@@ -96,15 +97,18 @@ def sweep_parts(study: SweepResult) -> Parts:
         df,
         [column, *derived, "vehicle", "cycle", *_STUDY_FIGURES],
         f"{study.title}: figures at each value of {lower(label)}.",
-        formats={n: (lambda v: f"{v:.3f}") for n in derived},  # Table 2's digits
+        formats={
+            column: lambda v: f"{v:.{digits}f}",  # the digits that tell the values apart
+            **{n: (lambda v: f"{v:.3f}") for n in derived},  # Table 2's digits
+        },
     )
     vals = study.values
     facts = [
         c.Fact("Field", Markup("<code>{}</code>").format(study.field)),
         c.Fact(
             "Values",
-            f"{len(vals)}, from {fmt(min(vals), unit)} to {fmt(max(vals), unit)} "
-            f"{figs.unit_text(unit)}".strip(),
+            f"{len(vals)}, from {with_unit(f'{min(vals):.{digits}f}', unit)} to "
+            f"{with_unit(f'{max(vals):.{digits}f}', unit)}",
         ),
         c.Fact("Vehicles", ", ".join(study.vehicles)),
         c.Fact("Cycles", ", ".join(study.cycles)),
@@ -124,36 +128,92 @@ def sweep_parts(study: SweepResult) -> Parts:
 
 
 def _solve_facts(study: SolveResult, unit: str, flabel: str, funit: str) -> list[c.Fact]:
-    target = study.target
-    target_text = (
-        f"{flabel} of {target.vehicle} ({field_label(target.figure)[0]}) = "
-        f"{fmt(target.value, funit)} {funit}"
-        if target.vehicle is not None
-        else f"{fmt(target.value, funit)} {funit}"
-    )
     solution = float(study.solution)
     low, high = study.bounds
     facts = [
         c.Fact("Field", Markup("<code>{}</code> of {}").format(study.field, study.vehicle)),
         c.Fact("Cycle", study.cycle),
-        c.Fact("Condition", f"{flabel} = {target_text}"),
-        c.Fact("Bounds", f"{fmt(low, unit)} to {fmt(high, unit)} {unit}"),
-        c.Fact("Solution", Markup("<strong>{} {}</strong>").format(f"{solution:.1f}", unit)),
+        c.Fact("Condition", capital(study.condition or _target_text(study, flabel, funit))),
+        c.Fact(
+            "Bounds", f"{with_unit(fmt(low, unit), unit)} to {with_unit(fmt(high, unit), unit)}"
+        ),
+        c.Fact(
+            "Solution",
+            Markup("<strong>{}</strong>").format(with_unit(significant(solution, unit), unit)),
+        ),
     ]
+    grid = study.grid
+    if grid is not None:
+        facts.append(c.Fact("On the study's grid", grid_text(study, unit, funit)))
     if study.published_value is not None:
         facts += [
             c.Fact(
                 "Published value",
-                f"{study.published_value:g} {unit} "
+                f"{with_unit(f'{study.published_value:g}', unit)} "
                 f"({study.published_source or 'as quoted by the scenario'})",
             ),
             c.Fact(
                 "Difference",
-                f"{study.difference:+.1f} {unit} "
+                f"{with_unit(f'{study.difference:+.1f}', unit)} "
                 f"({study.difference_pct:+.2f} % by Eq. (18), the published value as reference)",
             ),
         ]
+        if grid is not None:
+            facts.append(c.Fact("Why they differ", why_text(study, unit)))
     return facts
+
+
+def _target_text(study: SolveResult, flabel: str, funit: str) -> str:
+    target = study.target
+    value = with_unit(fmt(target.value, funit), funit)
+    if target.vehicle is None:
+        return f"{flabel} = {value}"
+    return f"{flabel} equals the {field_label(target.figure)[0]} of {target.vehicle}, {value}"
+
+
+def grid_text(study: SolveResult, unit: str, funit: str) -> str:
+    """Where the solution falls on the study's grid, as a sentence."""
+    g = study.grid
+    flabel = field_label(study.figure)[0]
+    below, above = (with_unit(fmt(v, funit), funit) for v in (g.below_figure, g.above_figure))
+    return (
+        f"stepping {study.column} by {with_unit(f'{g.step:g}', unit)}, the answer lies between "
+        f"{with_unit(f'{g.below:g}', unit)} ({flabel} {below}) "
+        f"and {with_unit(f'{g.above:g}', unit)} ({above}); "
+        f"the target is {with_unit(fmt(study.target.value, funit), funit)}"
+    )
+
+
+def why_text(study: SolveResult, unit: str) -> str:
+    """Why the solution differs from the published value, when the study names a step."""
+    g = study.grid
+    sol = with_unit(significant(float(study.solution), unit), unit)
+    pub = with_unit(f"{study.published_value:g}", unit)
+    return (
+        f"this tool solves the condition exactly ({sol}); the source stepped the field by "
+        f"{with_unit(f'{g.step:g}', unit)} and reported a grid value ({pub}). On that grid the "
+        f"condition changes sign between {with_unit(f'{g.below:g}', unit)} and "
+        f"{with_unit(f'{g.above:g}', unit)}."
+    )
+
+
+def solve_headline(study: SolveResult) -> str:
+    """The solve's answer in one sentence, for the summary page."""
+    _, _, unit = field_label(study.column)
+    sol = with_unit(significant(float(study.solution), unit), unit)
+    label = lower(field_label(study.column)[0])
+    text = f"{study.title}: {label} of {study.vehicle} = {sol}"
+    if study.condition:
+        text += f", where {study.condition}"
+    if study.published_value is not None:
+        text += f"; the source reported {with_unit(f'{study.published_value:g}', unit)}"
+        if study.grid is not None:
+            text += (
+                f" from a {with_unit(f'{study.grid.step:g}', unit)} grid (on that grid: between "
+                f"{with_unit(f'{study.grid.below:g}', unit)} and "
+                f"{with_unit(f'{study.grid.above:g}', unit)})"
+            )
+    return text + "."
 
 
 def _solve_comparison(study: SolveResult, unit: str) -> c.Table:
@@ -169,7 +229,7 @@ def _solve_comparison(study: SolveResult, unit: str) -> c.Table:
     cols = [
         c.column("Figure", numeric=False),
         c.column("Unit", numeric=False),
-        c.column(f"{study.vehicle} at {solution:.1f} {unit}"),
+        c.column(f"{study.vehicle} at {with_unit(significant(solution, unit), unit)}"),
     ]
     if other:
         cols.append(c.column(f"{study.target.vehicle} (target)"))
@@ -190,14 +250,14 @@ def solve_parts(study: SolveResult) -> Parts:
     solution = float(study.solution)
     figure = c.Figure(
         f"{study.title}: {flabel} of {study.vehicle} against {lower(label)}, the target and "
-        f"the solution {column} = {solution:.1f} {unit}.",
+        f"the solution {column} = {with_unit(significant(solution, unit), unit)}.",
         (
             "study_lines",
             {
                 "x": df[column].to_numpy(dtype=float),
                 "y": {figure_name: df[figure_name].to_numpy(dtype=float)},
                 "xlabel": axis_text(label, unit),
-                "solution": round(solution, 1),
+                "solution": float(significant(solution, unit)),
                 "levels": [{"label": "target", "value": float(study.target.value)}],
             },
         ),
@@ -209,7 +269,7 @@ def solve_parts(study: SolveResult) -> Parts:
         strong=df["is_solution"].to_numpy() if "is_solution" in df else None,
         units={"target": funit, "difference": funit},
         formats={
-            column: lambda v: f"{v:.1f}",
+            column: lambda v: significant(v, unit),
             figure_name: lambda v: f"{v:.4f}",
             "target": lambda v: f"{v:.4f}",
             "difference": lambda v: f"{v:+.4f}",
