@@ -83,7 +83,7 @@ def phase_bars(d: dict) -> str:
             Patch(facecolor="#777777", label="conventional"),
             Patch(facecolor="white", edgecolor="#777777", hatch="/////", label="mild hybrid"),
         ]
-        fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 6))
+        fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 3))
         return to_svg(fig)
 
 
