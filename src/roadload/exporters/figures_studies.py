@@ -160,19 +160,44 @@ def study_sweep(d: dict) -> str:
 
 
 def study_series(d: dict) -> str:
-    """Signals over time, one line each (the paper's Figures 10 and 15-18)."""
+    """Signals over time, one line each (the paper's Figures 10 and 15-18).
+
+    With two lines or more, a lower panel draws each line minus the first: lines
+    that coincide above are told apart there.
+    """
     with matplotlib.rc_context(RC):
-        fig = new_figure(2.4)
-        ax = fig.subplots()
+        lines = d["lines"]
+        diff = len(lines) > 1
+        fig = new_figure(3.3 if diff else 2.4)
+        if diff:
+            ax, axd = fig.subplots(2, 1, sharex=True, height_ratios=(2.2, 1.0))
+        else:
+            ax, axd = fig.subplots(), None
         t = np.asarray(d["t"], dtype=float)
-        for k, line in enumerate(d["lines"]):
+        first = np.asarray(lines[0]["y"], dtype=float)
+        for k, line in enumerate(lines):
             color = VEHICLE_COLORS[k % len(VEHICLE_COLORS)]
             ls = LINE_STYLES[k % len(LINE_STYLES)]
             trace(ax, t, line["y"], lw=0.8, ls=ls, color=color, label=mpl_text(line["label"]))
-        time_axis(ax, t)
-        ax.set_ylabel(d["ylabel"])  # built by axis_label: mathtext on purpose, not user text
-        fig.legend(loc="outside lower center", ncols=min(len(d["lines"]), 3), fontsize=6.5)
+            if axd is not None and k:
+                y = np.asarray(line["y"], dtype=float) - first
+                trace(axd, t, y, lw=0.8, ls=ls, color=color)
+        # built by axis_label: mathtext on purpose, not user text; a long one on two lines
+        ax.set_ylabel(wrap_label(d["ylabel"]))
+        if axd is not None:
+            axd.axhline(0, color="#888888", lw=0.5)
+            axd.set_ylabel(f"minus first\n{d['ylabel'][d['ylabel'].rfind('[') :]}")
+        time_axis(axd if axd is not None else ax, t)
+        fig.legend(loc="outside lower center", ncols=min(len(lines), 3), fontsize=6.5)
         return to_svg(fig)
+
+
+def wrap_label(label: str, width: int = 28) -> str:
+    """An axis label on two lines when it is longer than the axis can hold."""
+    if len(label) <= width or ", " not in label:
+        return label
+    head, _, tail = label.partition(", ")
+    return f"{head},\n{tail}"
 
 
 LINE_STYLES = ("-", "--", "-.", ":")
