@@ -43,39 +43,21 @@ def _cpu() -> float:
 def _child(paths: list[str], workers: int | None) -> None:
     """Build each scenario's PDF in this process; print one JSON line per scenario.
 
-    The steps repeat :func:`build_pdf`'s, timed one by one; the bytes are
-    checked against ``build_pdf`` once at the end, so the steps cannot drift
-    from what the report does.
+    The steps are :func:`build_pdf`'s own timings (wall-clock seconds of the
+    figures, the templating and WeasyPrint), so they cannot drift from what the
+    report does.
     """
     import roadload
-    from roadload.exporters import figures, pdf
+    from roadload.exporters import pdf
     from roadload.report import report_context
 
     workers = pdf.WORKERS if workers is None else workers
-    last = None
     for path in paths:
         result = roadload.run_scenario(roadload.load_scenario(path))
         context = report_context(result)
-        t0 = _cpu()
-        ctx, refs = pdf.document(result, context)
-        for ref, svg in zip(refs, figures.draw_all([r.job for r in refs], workers), strict=True):
-            ref.uri = pdf._svg_uri(svg)
-        t1 = _cpu()
-        embedded = pdf.attachments(result, context)
-        ctx["attachments"] = [
-            {"name": e.name, "description": e.description, "size": len(e.data), "sha256": e.sha256}
-            for e in embedded
-        ]
-        html = pdf.render_html(ctx)
-        t2 = _cpu()
-        data = pdf.html_to_pdf(html, embedded, context["build_time"])
-        t3 = _cpu()
-        row = {"figures": t1 - t0, "templating": t2 - t1, "weasyprint": t3 - t2, "total": t3 - t0}
+        row: dict = {}
+        data = pdf.build_pdf(result, context, workers=workers, timings=row)
         print(json.dumps({"scenario": result.scenario.id, "size": len(data), **row}), flush=True)
-        last = (result, context, data)
-    result, context, data = last
-    if pdf.build_pdf(result, context, workers=workers) != data:
-        raise SystemExit("the timed steps do not give build_pdf's bytes")
 
 
 def _run(src: Path, paths: list[Path], workers: int | None) -> dict[str, dict]:
