@@ -10,6 +10,7 @@ any script extracted back from the PDF.
 from __future__ import annotations
 
 import re
+import subprocess
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -31,12 +32,12 @@ def _build(path: Path, folder: Path):
     (pdf,) = pdf_exporter.write_pdf(result, folder, context)
     reader = pypdf.PdfReader(pdf)
     pages = [p.extract_text() for p in reader.pages]
-    return result, context, pages
+    return result, context, pages, pdf
 
 
 @pytest.fixture(scope="module")
 def shipped(tmp_path_factory) -> dict[str, tuple]:
-    """Every shipped scenario: (result, context, text of each page), by file stem."""
+    """Every shipped scenario: (result, context, text of each page, PDF), by file stem."""
     out = tmp_path_factory.mktemp("shipped")
     return {p.stem: _build(p, out) for p in SCENARIOS}
 
@@ -46,13 +47,13 @@ def _words(pages) -> str:
 
 
 def test_no_raw_latex_or_backslash_in_any_shipped_report(shipped):
-    for name, (_, _, pages) in shipped.items():
+    for name, (_, _, pages, _) in shipped.items():
         for k, text in enumerate(pages):
             assert "$" not in text and "\\" not in text, (name, k + 1)
 
 
 def test_the_sources_values_are_printed_beside_the_tools(shipped):
-    result, _, pages = shipped["paper_table1"]
+    result, _, pages, _ = shipped["paper_table1"]
     words = _words(pages)
     row = result.summary.iloc[0]
     assert "Source's value (this method)" in words and "Eq. (18), source printed" in words
@@ -73,7 +74,7 @@ def test_the_sources_values_are_printed_beside_the_tools(shipped):
 
 
 def test_the_solve_says_why_it_differs_from_the_paper_and_is_on_the_summary_page(shipped):
-    result, _, pages = shipped["paper_mass_study"]
+    result, _, pages, _ = shipped["paper_mass_study"]
     words = _words(pages)
     assert "stepping mass_kg by 50 kg, the answer lies between 1550 kg" in words
     assert "the source stepped the field by 50 kg and reported a grid value (1650 kg)" in words
@@ -84,7 +85,7 @@ def test_the_solve_says_why_it_differs_from_the_paper_and_is_on_the_summary_page
 
 
 def test_a_variants_scenario_compares_its_variants(shipped):
-    result, context, pages = shipped["hill_variants"]
+    result, context, pages, _ = shipped["hill_variants"]
     words = _words(pages)
     assert "Variants compared" in words
     assert "Each vehicle against the baseline, Base car, on every cycle" in words
@@ -101,7 +102,7 @@ def test_a_variants_scenario_compares_its_variants(shipped):
 
 
 def test_grade_is_plotted_where_a_cycle_has_grade(shipped):
-    result, context, pages = shipped["hill_variants"]
+    result, context, pages, _ = shipped["hill_variants"]
     words = _words(pages)
     assert "Hilly commute (4 % up, 2 % down): speed, acceleration and grade vs time" in words
     assert "WLTC class 3b: speed and acceleration vs time" in words  # flat: no promise
@@ -117,7 +118,7 @@ def test_grade_is_plotted_where_a_cycle_has_grade(shipped):
 
 
 def test_odd_phase_values_are_explained_where_they_stand(shipped):
-    _, _, pages = shipped["hill_variants"]
+    _, _, pages, _ = shipped["hill_variants"]
     words = _words(pages)
     assert "the method credits the recovered braking energy to the interval" in words
     assert "Mild hybrid from the start" in words
@@ -125,7 +126,7 @@ def test_odd_phase_values_are_explained_where_they_stand(shipped):
 
 
 def test_no_page_says_there_are_no_studies(shipped):
-    for name, (_, _, pages) in shipped.items():
+    for name, (_, _, pages, _) in shipped.items():
         assert "defines no studies" not in _words(pages), name
         assert "The scenario has a single cycle" not in _words(pages), name
 
@@ -163,9 +164,21 @@ vehicles:
 """
     path = tmp_path / "cjk.yaml"
     path.write_text(text, encoding="utf-8")
-    _, _, pages = _build(path, tmp_path / "out")
+    _, _, pages, _ = _build(path, tmp_path / "out")
     words = "\n".join(pages)
     for lang, name in CJK.items():
         assert name in words, lang
     contents = pages[0]
     assert all(name in contents for name in CJK.values())
+
+
+def test_equations_and_figures_keep_their_text_as_text(shipped):
+    _, _, pages, pdf = shipped["paper_table1"]
+    # Eq. (1), typeset, read back as text (pdftotext reads the text of the SVG images)
+    text = subprocess.run(["pdftotext", str(pdf), "-"], capture_output=True, text=True).stdout
+    assert re.search(r"F\s*W\s*,\s*X\s*=\s*R\s*r\s*\+", text)
+    tex = r"f_r = 0.01\,\left(1 + \dfrac{V}{160}\right)"
+    svg = pdf_exporter.figs.draw(("equation", {"tex": tex}))
+    assert "<text" in svg and "DejaVu Serif Display" not in svg  # a font the system lacks
+    # the figures' axis labels are text too
+    assert re.search(r"Cumulative\s+fuel\s+\[L\]", _words(pages))

@@ -24,7 +24,7 @@ Axis labels take the symbol and unit of every quantity from
 :data:`roadload.columns.COLUMNS` (:func:`axis_label`), so a unit is written
 once. The SVG is byte-identical between runs: ``svg.hashsalt`` is fixed,
 the ``Date`` metadata is left out. Text stays text (``svg.fonttype`` "none"),
-except in the equations, whose mathtext glyphs are drawn as paths.
+in the equations too (DejaVu Serif, a system font of the report).
 
 What makes the PDF slow is kept small here, without changing what a reader
 sees: mathtext layouts are shared by every figure of the process
@@ -229,8 +229,12 @@ def _equation_svg(tex: str, size: float) -> str:
     Keyed on all that :func:`equation` reads (the LaTeX and the font size);
     its settings are fixed, so the SVG depends on nothing else.
     """
-    # glyphs as paths: mathtext uses fonts that ship with matplotlib only
-    with matplotlib.rc_context({**RC, "mathtext.fontset": "dejavuserif", "svg.fonttype": "path"}):
+    # glyphs as text (searchable, extractable) in DejaVu Serif, a system font of the
+    # report (.ci/system-deps). Its display variant, which mathtext takes for sized
+    # delimiters and big operators, ships with matplotlib only: the delimiters are
+    # written unsized, and what is left of that variant is named by DejaVu Serif
+    tex = re.sub(r"\\(?:left|right)\s*\.|\\(?:left|right|big|Big|bigg|Bigg)\b\s*", "", tex)
+    with matplotlib.rc_context({**RC, "mathtext.fontset": "dejavuserif", "svg.fonttype": "none"}):
         fig = Figure(figsize=(6, 1))
         fig.text(0, 0, "$" + tex + "$", fontsize=size)
         buf = io.StringIO()
@@ -242,7 +246,7 @@ def _equation_svg(tex: str, size: float) -> str:
             transparent=True,
             metadata={"Date": None},
         )
-        return compact_svg(buf.getvalue())
+        return compact_svg(buf.getvalue().replace("DejaVu Serif Display", "DejaVu Serif"))
 
 
 # -- decimation ----------------------------------------------------------------
