@@ -97,7 +97,13 @@ COLORS = {
     "distance": "#2e8b3d",
     "force": "#444444",
 }
+"""The colour of each quantity, the same in every figure of the PDF and in the workbook's
+charts (which read this table): conventional blue, mild hybrid green, and so on."""
 VEHICLE_COLORS = ("#1f5fa8", "#e07b00", "#2e8b3d", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+"""The colour of each vehicle, in the scenario's order, where a figure draws several
+(a single vehicle keeps the conventional colour)."""
+LINE_STYLES = ("-", "--", "-.", ":")
+"""Line styles of lines that may coincide: told apart where the colours overlap."""
 
 _SCALE = {"": 1.0, "k": 1.0e-3, "M": 1.0e-6}
 

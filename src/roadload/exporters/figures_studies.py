@@ -13,6 +13,7 @@ from matplotlib.patches import Patch
 
 from .figures import (
     COLORS,
+    LINE_STYLES,
     RC,
     VEHICLE_COLORS,
     mpl_text,
@@ -198,10 +199,6 @@ def wrap_label(label: str, width: int = 28) -> str:
         return label
     head, _, tail = label.partition(", ")
     return f"{head},\n{tail}"
-
-
-LINE_STYLES = ("-", "--", "-.", ":")
-"""Line styles of lines that may coincide: told apart where the colours overlap."""
 
 
 def variants_overlay(d: dict) -> str:
