@@ -55,6 +55,7 @@ from matplotlib.transforms import blended_transform_factory  # noqa: E402
 
 from ..columns import BY_NAME  # noqa: E402
 from .svg import compact_svg  # noqa: E402
+from .traces import COLUMN_MM, COLUMNS, decimate, trace  # noqa: E402, F401
 
 TEXT_WIDTH_IN = 170 / 25.4
 """Width of every figure [in]: the A4 text width (210 mm - 2 x 20 mm margins)."""
@@ -255,54 +256,6 @@ def _equation_svg(tex: str, size: float) -> str:
         return compact_svg(buf.getvalue().replace("DejaVu Serif Display", "DejaVu Serif"))
 
 
-# -- decimation ----------------------------------------------------------------
-
-COLUMN_MM = 0.5
-"""Width of the columns a trace is decimated to [mm]: 340 across the text width."""
-COLUMNS = round(TEXT_WIDTH_IN * 25.4 / COLUMN_MM)
-"""Columns across a figure's full width: no axes is wider than the figure."""
-
-
-def decimate(
-    x: np.ndarray, y: np.ndarray, columns: int = COLUMNS, span: tuple[float, float] | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """The points of a trace ``y(x)`` that its drawing at ``columns`` columns can show.
-
-    Min-max decimation: ``span`` (default: x's range) is cut into
-    ``columns`` equal columns, and of the points in each column only the
-    lowest and the highest are kept (the first of equal lows, the last of
-    equal highs), with the first and the last point, all in their order.
-    Every peak and trough a column holds survives, and the line through the
-    kept points covers, in each column, the same vertical extent as the full
-    trace's. Of the points outside ``span`` only the nearest on each side
-    are kept, to carry the line to the axes' edge; ``x`` must be sorted. A
-    trace with no more than two points per column, or with a value that is
-    not finite, is returned whole.
-    """
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    lo, hi = (float(x[0]), float(x[-1])) if span is None else span
-    if not (hi > lo and np.all(np.isfinite(y))):
-        return x, y
-    start, stop = np.searchsorted(x, lo, side="left"), np.searchsorted(x, hi, side="right")
-    if stop - start <= 2 * columns:
-        return x, y
-    column = np.minimum(((x[start:stop] - lo) / (hi - lo) * columns).astype(np.int64), columns - 1)
-    order = np.lexsort((y[start:stop], column))  # by column, then by value; stable
-    change = column[order][1:] != column[order][:-1]
-    lows, highs = order[np.r_[True, change]], order[np.r_[change, True]]
-    ends = [0, stop - start - 1]
-    keep = np.unique(np.r_[lows, highs, ends]) + start
-    keep = np.r_[[start - 1] if start > 0 else [], keep, [stop] if stop < x.size else []]
-    keep = keep.astype(np.int64)
-    return x[keep], y[keep]
-
-
-def trace(ax, x, y, span: tuple[float, float] | None = None, **kwargs):
-    """``ax.plot`` of a trace, min-max decimated (:func:`decimate`) to the page's columns."""
-    return ax.plot(*decimate(x, y, span=span), **kwargs)
-
-
 # -- drawing helpers -----------------------------------------------------------
 
 
@@ -377,7 +330,7 @@ def speed_accel(d: dict) -> str:
     """Figure 2: speed and acceleration vs time, and the grade where the cycle has one."""
     with matplotlib.rc_context(RC):
         graded = bool(np.any(d["grade"] != 0))
-        fig = new_figure(d.get("height_in", 3.2) * (1.4 if graded else 1.0))
+        fig = new_figure(d.get("height_in", 3.2) * (1.5 if graded else 1.0))
         axes = fig.subplots(3 if graded else 2, 1, sharex=True)
         ax1, ax2 = axes[0], axes[1]
         t = d["time_s"]
@@ -390,7 +343,7 @@ def speed_accel(d: dict) -> str:
         ax1.set_ylim(bottom=0)
         trace(ax2, t, d["accel_m_s2"], color=COLORS["accel"], lw=0.6)
         ax2.axhline(0, color="#888888", lw=0.5)
-        ax2.set_ylabel(axis_label("accel_m_s2", "Acceleration"))
+        ax2.set_ylabel(axis_label("accel_m_s2", "Accel." if graded else "Acceleration"))
         shade_phases(tuple(axes), d["phases"])
         time_axis(axes[-1], t)
         return to_svg(fig)
@@ -519,9 +472,10 @@ def _fuel_marks(ax, d: dict, ends: list[int]):
 
     The values go in a block just left of and above the conventional point:
     both curves only rise, so that corner holds no curve of this cycle. A
-    block that would overlap the one of an earlier phase end is lifted above it.
+    block that would overlap the one of an earlier phase end goes below and to
+    the right of its point instead (under a rising curve), or higher up.
     """
-    placed: list[tuple[float, float]] = []  # (x, bottom) of each block [pt]
+    placed: list[tuple[float, float, float]] = []  # (left, right, bottom) of each block [pt]
     points = 72.0 / ax.figure.dpi
     for i in ends:
         x = float(d["time_s"][i])
@@ -536,17 +490,25 @@ def _fuel_marks(ax, d: dict, ends: list[int]):
                 lines.append((f"{y:.3f} L", COLORS[kind]))
         y = float(d["fuel_cum_l"][i])
         px, py = (v * points for v in ax.transData.transform((x, y)))
-        lift = 3.0
-        while any(abs(px - qx) < 82 and abs(py + lift - qy) < 19 for qx, qy in placed):
-            lift += 19.0
-        placed.append((px, py + lift))
+
+        def free(left: float, right: float, bottom: float) -> bool:
+            return not any(left < r and l_ < right and abs(bottom - b) < 19 for l_, r, b in placed)
+
+        # (dx, dy of the block's lower corner, ha): above-left, below-right, then higher up
+        options = [(-3.0, 3.0, "right"), (3.0, -22.0, "left")]
+        options += [(-3.0, 3.0 + 19.0 * n, "right") for n in range(1, 4)]
+        for dx, dy, ha in options:
+            left, right = (px + dx - 82, px + dx) if ha == "right" else (px + dx, px + dx + 82)
+            if free(left, right, py + dy):
+                break
+        placed.append((left, right, py + dy))
         for k, (text, color) in enumerate(reversed(lines)):
             ax.annotate(
                 text,
                 (x, y),
-                xytext=(-3, lift + 8.5 * k),
+                xytext=(dx, dy + 8.5 * k),
                 textcoords="offset points",
-                ha="right",
+                ha=ha,
                 va="bottom",
                 fontsize=6.5,
                 color=color,
@@ -580,7 +542,8 @@ def fuel_cumulative(d: dict) -> str:
         for a, span in panels:
             kw = {"span": span, "lw": 1.3}
             trace(a, t, d["fuel_cum_l"], color=COLORS["conventional"], label=conv, **kw)
-            trace(a, t, d["hybrid_fuel_cum_l"], color=COLORS["hybrid"], label=hyb, **kw)
+            # dashed: where the hybrid recovers nothing the two curves coincide
+            trace(a, t, d["hybrid_fuel_cum_l"], color=COLORS["hybrid"], ls="--", label=hyb, **kw)
             a.set_ylabel(f"Cumulative fuel [{unit_text(BY_NAME['fuel_cum_l'].unit)}]")
             a.set_xlabel(axis_label("time_s", "Time"))
         top = max(float(d["fuel_cum_l"][-1]), 1e-9)  # a cycle that burns no fuel: 0 to ~0

@@ -521,7 +521,7 @@ def _appendix_cycle(result: ScenarioResult, k: int, cycle: Cycle) -> c.AppendixC
     t = result.table(next(iter(result.vehicles)), cycle.name)
     speed = c.Figure(
         f"{info.title}: {_trace_words(t)} vs time.",
-        _series("speed_accel", t, cycle, height_in=2.2),
+        _series("speed_accel", t, cycle, height_in=2.4),
     )
     return c.AppendixCycle(c.Heading(info.title, 2), info, speed, tuple(entries))
 
