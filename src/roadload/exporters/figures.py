@@ -60,10 +60,23 @@ from .traces import COLUMN_MM, COLUMNS, decimate, trace  # noqa: E402, F401
 TEXT_WIDTH_IN = 170 / 25.4
 """Width of every figure [in]: the A4 text width (210 mm - 2 x 20 mm margins)."""
 
+FALLBACK_FONTS = ("Noto Sans CJK JP",)
+"""Fonts after DejaVu Sans for the glyphs it lacks (Chinese, Japanese, Korean names):
+fonts-noto-cjk of .ci/system-deps. Used where matplotlib knows them (its font cache
+lists the fonts installed before it was built); the PDF falls back per glyph anyway."""
+
+
+def _families() -> list[str]:
+    from matplotlib import font_manager
+
+    known = {f.name for f in font_manager.fontManager.ttflist}
+    return ["DejaVu Sans", *(f for f in FALLBACK_FONTS if f in known)]
+
+
 RC = {
     "svg.hashsalt": "roadload",
     "svg.fonttype": "none",
-    "font.family": "DejaVu Sans",
+    "font.family": _families(),
     "font.size": 8.0,
     "axes.titlesize": 8.5,
     "axes.labelsize": 8.0,
@@ -379,8 +392,7 @@ def work_loads(d: dict) -> str:
         k = _SCALE["k"]
         trace(ax1, t, d["work_inertia_j"] * k, color=COLORS["inertia"], lw=0.6, label="inertia")
         ax1.axhline(0, color="#888888", lw=0.5)
-        ax1.set_ylabel(axis_label("work_inertia_j", "Inertia", "k"))
-        ax1.legend(loc="upper right")
+        ax1.set_ylabel(axis_label("work_inertia_j", "Inertia", "k"))  # one line: no legend
         trace(ax2, t, d["work_rolling_j"] * k, color=COLORS["rolling"], label="rolling resistance")
         trace(ax2, t, d["work_aero_j"] * k, color=COLORS["aero"], label="aerodynamic drag")
         if np.any(d["work_grade_j"] != 0):

@@ -362,8 +362,7 @@ def cycle_info(cycle: Cycle, facts: CycleFacts | None = None) -> c.CycleInfo:
     )
 
 
-_PHASE_FIELDS = (
-    "duration_s",
+_PHASE_FIELDS = (  # the duration is in the From-to column: the table fits the page width
     "distance_km",
     "fuel_l",
     "hybrid_fuel_l",

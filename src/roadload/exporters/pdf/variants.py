@@ -33,7 +33,7 @@ def differs_text(names: tuple[str, ...]) -> str:
             out.append(PARAMETER_BY_NAME[n].label.lower())
         else:
             out.append(n)
-    return ", ".join(out)
+    return ", ".join(out) or "nothing: the same inputs as the baseline"
 
 
 def _delta(value, unit: str) -> str:
