@@ -306,8 +306,10 @@ def test_every_cycle_has_its_section_and_figures(paper, paper_result):
     assert "5 Main cycle: WLTC class 3b" in text.replace("\u00a0", " ").replace("  ", " ")
     for cycle in scenario.cycles:
         assert cycle.name in text
-        assert f"ref-1200 on {cycle.name}: consumption per phase" in text
-        assert f"ref-1200 on {cycle.name}: longitudinal wheel force" in text
+        # the captions name the vehicle by its name, not its id
+        words = re.sub(r"\s+", " ", text)
+        assert f"Reference car (Table 1) on {cycle.name}: consumption per phase" in words
+        assert f"Reference car (Table 1) on {cycle.name}: longitudinal wheel force" in words
     for k, cycle in enumerate(scenario.cycles[1:], start=1):
         assert f"Figure A{k}" in text, cycle.name
 

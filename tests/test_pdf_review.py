@@ -93,7 +93,7 @@ def test_a_variants_scenario_compares_its_variants(shipped):
     # one parameter table for all four, the differing values marked
     assert "Parameters of every vehicle; \u25c6 marks a value that differs" in words
     assert "1600 \u25c6" in words and "0.26 \u25c6" in words
-    assert "Parameters of base-heavy" not in words
+    assert "Parameters of Base car, +250 kg payload" not in words
     ctx, _ = pdf_exporter.document(result, context)
     assert ctx.vehicles.vehicles == () and len(ctx.vehicles.comparison) == 1
     # names, not ids, in the headings

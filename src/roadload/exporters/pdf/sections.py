@@ -290,7 +290,7 @@ def vehicle_section(vehicle: VehicleInputs, eqs: Equations) -> c.VehicleSection:
         if p.name in ("fuel_density_kg_m3", "gcv_mj_kg"):
             label += f" ({vehicle.fuel_name})"
         rows.append(_parameter_row(label, p, value))
-    table = c.table(f"Parameters of {vehicle.id}.", _PARAMETER_COLUMNS, rows)
+    table = c.table(f"Parameters of {vehicle.name}.", _PARAMETER_COLUMNS, rows)
     models, seen = [], set()
     for aspect in ASPECTS:  # every model the vehicle uses, with its equations
         m = vehicle.models.get(aspect)
@@ -398,7 +398,7 @@ def phase_table(result: ScenarioResult, vehicle: VehicleInputs, cycle: Cycle) ->
         cells.append(fmt(rec["hybrid_fuel_l_100km"], "L/100 km"))
         rows.append(c.Row(tuple(cells), True))
     return c.table(
-        f"{vehicle.id} on {cycle.name}: consumption per phase and over the whole cycle.",
+        f"{vehicle.name} on {cycle.name}: consumption per phase and over the whole cycle.",
         columns,
         rows,
         phase_note(part),
@@ -427,7 +427,7 @@ def _fuel_caption(vehicle: VehicleInputs, cycle: Cycle, paper: str, table: pd.Da
         else ""
     )
     return (
-        f"Cumulative fuel of {vehicle.id} on {cycle.name}, conventional and mild hybrid, "
+        f"Cumulative fuel of {vehicle.name} on {cycle.name}, conventional and mild hybrid, "
         f"with the cumulative fuel and the consumption from the start marked at the "
         f"{phases} ({paper}).{detail}{falls}"
     )
@@ -435,7 +435,7 @@ def _fuel_caption(vehicle: VehicleInputs, cycle: Cycle, paper: str, table: pd.Da
 
 def _main_vehicle(result: ScenarioResult, v: VehicleInputs, main: Cycle) -> c.MainVehicle:
     t = result.table(v.id, main.name)
-    on = f"{v.id} on {main.name}"
+    on = f"{v.name} on {main.name}"
     return c.MainVehicle(
         c.Heading(_vehicle_label(v), 2),
         v.id,
@@ -511,7 +511,7 @@ def _appendix_cycle(result: ScenarioResult, k: int, cycle: Cycle) -> c.AppendixC
                     _series("fuel_cumulative", t, cycle, height_in=fuel_in),
                 ),
                 c.Figure(
-                    f"{v.id} on {cycle.name}: longitudinal wheel force.",
+                    f"{v.name} on {cycle.name}: longitudinal wheel force.",
                     _series("wheel_force", t, cycle, height_in=force_in),
                 ),
             )
