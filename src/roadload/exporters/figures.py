@@ -24,7 +24,7 @@ Axis labels take the symbol and unit of every quantity from
 :data:`roadload.columns.COLUMNS` (:func:`axis_label`), so a unit is written
 once. The SVG is byte-identical between runs: ``svg.hashsalt`` is fixed,
 the ``Date`` metadata is left out. Text stays text (``svg.fonttype`` "none"),
-except in the equations, whose mathtext glyphs are drawn as paths.
+in the equations too (DejaVu Serif, a system font of the report).
 
 What makes the PDF slow is kept small here, without changing what a reader
 sees: mathtext layouts are shared by every figure of the process
@@ -55,14 +55,28 @@ from matplotlib.transforms import blended_transform_factory  # noqa: E402
 
 from ..columns import BY_NAME  # noqa: E402
 from .svg import compact_svg  # noqa: E402
+from .traces import COLUMN_MM, COLUMNS, decimate, trace  # noqa: E402, F401
 
 TEXT_WIDTH_IN = 170 / 25.4
 """Width of every figure [in]: the A4 text width (210 mm - 2 x 20 mm margins)."""
 
+FALLBACK_FONTS = ("Noto Sans CJK JP",)
+"""Fonts after DejaVu Sans for the glyphs it lacks (Chinese, Japanese, Korean names):
+fonts-noto-cjk of .ci/system-deps. Used where matplotlib knows them (its font cache
+lists the fonts installed before it was built); the PDF falls back per glyph anyway."""
+
+
+def _families() -> list[str]:
+    from matplotlib import font_manager
+
+    known = {f.name for f in font_manager.fontManager.ttflist}
+    return ["DejaVu Sans", *(f for f in FALLBACK_FONTS if f in known)]
+
+
 RC = {
     "svg.hashsalt": "roadload",
     "svg.fonttype": "none",
-    "font.family": "DejaVu Sans",
+    "font.family": _families(),
     "font.size": 8.0,
     "axes.titlesize": 8.5,
     "axes.labelsize": 8.0,
@@ -97,7 +111,13 @@ COLORS = {
     "distance": "#2e8b3d",
     "force": "#444444",
 }
+"""The colour of each quantity, the same in every figure of the PDF and in the workbook's
+charts (which read this table): conventional blue, mild hybrid green, and so on."""
 VEHICLE_COLORS = ("#1f5fa8", "#e07b00", "#2e8b3d", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+"""The colour of each vehicle, in the scenario's order, where a figure draws several
+(a single vehicle keeps the conventional colour)."""
+LINE_STYLES = ("-", "--", "-.", ":")
+"""Line styles of lines that may coincide: told apart where the colours overlap."""
 
 _SCALE = {"": 1.0, "k": 1.0e-3, "M": 1.0e-6}
 
@@ -229,8 +249,12 @@ def _equation_svg(tex: str, size: float) -> str:
     Keyed on all that :func:`equation` reads (the LaTeX and the font size);
     its settings are fixed, so the SVG depends on nothing else.
     """
-    # glyphs as paths: mathtext uses fonts that ship with matplotlib only
-    with matplotlib.rc_context({**RC, "mathtext.fontset": "dejavuserif", "svg.fonttype": "path"}):
+    # glyphs as text (searchable, extractable) in DejaVu Serif, a system font of the
+    # report (.ci/system-deps). Its display variant, which mathtext takes for sized
+    # delimiters and big operators, ships with matplotlib only: the delimiters are
+    # written unsized, and what is left of that variant is named by DejaVu Serif
+    tex = re.sub(r"\\(?:left|right)\s*\.|\\(?:left|right|big|Big|bigg|Bigg)\b\s*", "", tex)
+    with matplotlib.rc_context({**RC, "mathtext.fontset": "dejavuserif", "svg.fonttype": "none"}):
         fig = Figure(figsize=(6, 1))
         fig.text(0, 0, "$" + tex + "$", fontsize=size)
         buf = io.StringIO()
@@ -242,55 +266,7 @@ def _equation_svg(tex: str, size: float) -> str:
             transparent=True,
             metadata={"Date": None},
         )
-        return compact_svg(buf.getvalue())
-
-
-# -- decimation ----------------------------------------------------------------
-
-COLUMN_MM = 0.5
-"""Width of the columns a trace is decimated to [mm]: 340 across the text width."""
-COLUMNS = round(TEXT_WIDTH_IN * 25.4 / COLUMN_MM)
-"""Columns across a figure's full width: no axes is wider than the figure."""
-
-
-def decimate(
-    x: np.ndarray, y: np.ndarray, columns: int = COLUMNS, span: tuple[float, float] | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """The points of a trace ``y(x)`` that its drawing at ``columns`` columns can show.
-
-    Min-max decimation: ``span`` (default: x's range) is cut into
-    ``columns`` equal columns, and of the points in each column only the
-    lowest and the highest are kept (the first of equal lows, the last of
-    equal highs), with the first and the last point, all in their order.
-    Every peak and trough a column holds survives, and the line through the
-    kept points covers, in each column, the same vertical extent as the full
-    trace's. Of the points outside ``span`` only the nearest on each side
-    are kept, to carry the line to the axes' edge; ``x`` must be sorted. A
-    trace with no more than two points per column, or with a value that is
-    not finite, is returned whole.
-    """
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    lo, hi = (float(x[0]), float(x[-1])) if span is None else span
-    if not (hi > lo and np.all(np.isfinite(y))):
-        return x, y
-    start, stop = np.searchsorted(x, lo, side="left"), np.searchsorted(x, hi, side="right")
-    if stop - start <= 2 * columns:
-        return x, y
-    column = np.minimum(((x[start:stop] - lo) / (hi - lo) * columns).astype(np.int64), columns - 1)
-    order = np.lexsort((y[start:stop], column))  # by column, then by value; stable
-    change = column[order][1:] != column[order][:-1]
-    lows, highs = order[np.r_[True, change]], order[np.r_[change, True]]
-    ends = [0, stop - start - 1]
-    keep = np.unique(np.r_[lows, highs, ends]) + start
-    keep = np.r_[[start - 1] if start > 0 else [], keep, [stop] if stop < x.size else []]
-    keep = keep.astype(np.int64)
-    return x[keep], y[keep]
-
-
-def trace(ax, x, y, span: tuple[float, float] | None = None, **kwargs):
-    """``ax.plot`` of a trace, min-max decimated (:func:`decimate`) to the page's columns."""
-    return ax.plot(*decimate(x, y, span=span), **kwargs)
+        return compact_svg(buf.getvalue().replace("DejaVu Serif Display", "DejaVu Serif"))
 
 
 # -- drawing helpers -----------------------------------------------------------
@@ -340,7 +316,7 @@ def time_axis(ax, t: np.ndarray):
 
 
 DRAWS: dict[str, tuple[str, ...]] = {
-    "speed_accel": ("time_s", "speed_kmh", "accel_m_s2"),
+    "speed_accel": ("time_s", "speed_kmh", "accel_m_s2", "grade"),
     "speed_distance": ("time_s", "speed_kmh", "distance_km"),
     "work_loads": ("time_s", "work_inertia_j", "work_rolling_j", "work_aero_j", "work_grade_j"),
     "work_split": ("time_s", "traction_work_j", "recoverable_work_j"),
@@ -364,19 +340,25 @@ trace draws: its job's data holds these (and the cycle's phases), no other colum
 
 
 def speed_accel(d: dict) -> str:
-    """Figure 2: speed and acceleration vs time (two panels, one time axis)."""
+    """Figure 2: speed and acceleration vs time, and the grade where the cycle has one."""
     with matplotlib.rc_context(RC):
-        fig = new_figure(3.2)
-        ax1, ax2 = fig.subplots(2, 1, sharex=True)
+        graded = bool(np.any(d["grade"] != 0))
+        fig = new_figure(d.get("height_in", 3.2) * (1.5 if graded else 1.0))
+        axes = fig.subplots(3 if graded else 2, 1, sharex=True)
+        ax1, ax2 = axes[0], axes[1]
         t = d["time_s"]
+        if graded:
+            trace(axes[2], t, d["grade"] * 100.0, color=COLORS["grade"], lw=0.9)
+            axes[2].axhline(0, color="#888888", lw=0.5)
+            axes[2].set_ylabel(f"Grade {symbol_tex('p')} [%]")
         trace(ax1, t, d["speed_kmh"], color=COLORS["speed"])
         ax1.set_ylabel(axis_label("speed_kmh", "Speed"))
         ax1.set_ylim(bottom=0)
         trace(ax2, t, d["accel_m_s2"], color=COLORS["accel"], lw=0.6)
         ax2.axhline(0, color="#888888", lw=0.5)
-        ax2.set_ylabel(axis_label("accel_m_s2", "Acceleration"))
-        shade_phases((ax1, ax2), d["phases"])
-        time_axis(ax2, t)
+        ax2.set_ylabel(axis_label("accel_m_s2", "Accel." if graded else "Acceleration"))
+        shade_phases(tuple(axes), d["phases"])
+        time_axis(axes[-1], t)
         return to_svg(fig)
 
 
@@ -410,8 +392,7 @@ def work_loads(d: dict) -> str:
         k = _SCALE["k"]
         trace(ax1, t, d["work_inertia_j"] * k, color=COLORS["inertia"], lw=0.6, label="inertia")
         ax1.axhline(0, color="#888888", lw=0.5)
-        ax1.set_ylabel(axis_label("work_inertia_j", "Inertia", "k"))
-        ax1.legend(loc="upper right")
+        ax1.set_ylabel(axis_label("work_inertia_j", "Inertia", "k"))  # one line: no legend
         trace(ax2, t, d["work_rolling_j"] * k, color=COLORS["rolling"], label="rolling resistance")
         trace(ax2, t, d["work_aero_j"] * k, color=COLORS["aero"], label="aerodynamic drag")
         if np.any(d["work_grade_j"] != 0):
@@ -502,8 +483,12 @@ def _fuel_marks(ax, d: dict, ends: list[int]):
     """Mark the cumulative fuel at the phase ends, conventional and hybrid.
 
     The values go in a block just left of and above the conventional point:
-    both curves only rise, so that corner holds no curve of this cycle.
+    both curves only rise, so that corner holds no curve of this cycle. A
+    block that would overlap the one of an earlier phase end goes below and to
+    the right of its point instead (under a rising curve), or higher up.
     """
+    placed: list[tuple[float, float, float]] = []  # (left, right, bottom) of each block [pt]
+    points = 72.0 / ax.figure.dpi
     for i in ends:
         x = float(d["time_s"][i])
         dist = float(d["distance_km"][i])
@@ -516,13 +501,26 @@ def _fuel_marks(ax, d: dict, ends: list[int]):
             else:
                 lines.append((f"{y:.3f} L", COLORS[kind]))
         y = float(d["fuel_cum_l"][i])
+        px, py = (v * points for v in ax.transData.transform((x, y)))
+
+        def free(left: float, right: float, bottom: float) -> bool:
+            return not any(left < r and l_ < right and abs(bottom - b) < 19 for l_, r, b in placed)
+
+        # (dx, dy of the block's lower corner, ha): above-left, below-right, then higher up
+        options = [(-3.0, 3.0, "right"), (3.0, -22.0, "left")]
+        options += [(-3.0, 3.0 + 19.0 * n, "right") for n in range(1, 4)]
+        for dx, dy, ha in options:
+            left, right = (px + dx - 82, px + dx) if ha == "right" else (px + dx, px + dx + 82)
+            if free(left, right, py + dy):
+                break
+        placed.append((left, right, py + dy))
         for k, (text, color) in enumerate(reversed(lines)):
             ax.annotate(
                 text,
                 (x, y),
-                xytext=(-3, 3 + 8.5 * k),
+                xytext=(dx, dy + 8.5 * k),
                 textcoords="offset points",
-                ha="right",
+                ha=ha,
                 va="bottom",
                 fontsize=6.5,
                 color=color,
@@ -556,7 +554,8 @@ def fuel_cumulative(d: dict) -> str:
         for a, span in panels:
             kw = {"span": span, "lw": 1.3}
             trace(a, t, d["fuel_cum_l"], color=COLORS["conventional"], label=conv, **kw)
-            trace(a, t, d["hybrid_fuel_cum_l"], color=COLORS["hybrid"], label=hyb, **kw)
+            # dashed: where the hybrid recovers nothing the two curves coincide
+            trace(a, t, d["hybrid_fuel_cum_l"], color=COLORS["hybrid"], ls="--", label=hyb, **kw)
             a.set_ylabel(f"Cumulative fuel [{unit_text(BY_NAME['fuel_cum_l'].unit)}]")
             a.set_xlabel(axis_label("time_s", "Time"))
         top = max(float(d["fuel_cum_l"][-1]), 1e-9)  # a cycle that burns no fuel: 0 to ~0
@@ -604,6 +603,7 @@ def figure_functions() -> dict[str, Callable[[dict], str]]:
             charts.study_lines,
             charts.study_sweep,
             charts.study_series,
+            charts.variants_overlay,
             equation,
         )
     }
@@ -664,5 +664,6 @@ _COST = {
     "study_lines": 2.0,
     "study_sweep": 2.0,
     "study_series": 2.5,
+    "variants_overlay": 5.0,
 }
 """Relative drawing time of each figure (measured), to schedule the long ones first."""
