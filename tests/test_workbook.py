@@ -479,7 +479,8 @@ def test_defined_names_valid_and_unique(written):
 def test_layout_formats_and_print_setup(written):
     result, path = written["paper"]
     wb = openpyxl.load_workbook(path)  # full mode: page setup and number formats
-    assert wb.sheetnames[:3] == ["About", "Parameters", "Summary"]
+    assert wb.sheetnames[:3] == ["Summary", "Parameters", "About"]  # the answer first
+    assert wb.active.title == "Summary"
     ws = wb["ref-1200 us06"]
     assert ws.freeze_panes == f"B{DATA_FIRST_ROW + 1}"
     for j, col in enumerate(columns.COLUMNS):

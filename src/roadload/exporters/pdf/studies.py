@@ -152,11 +152,7 @@ def _solve_facts(study: SolveResult, unit: str, flabel: str, funit: str) -> list
                 f"{with_unit(f'{study.published_value:g}', unit)} "
                 f"({study.published_source or 'as quoted by the scenario'})",
             ),
-            c.Fact(
-                "Difference",
-                f"{with_unit(f'{study.difference:+.1f}', unit)} "
-                f"({study.difference_pct:+.2f} % by Eq. (18), the published value as reference)",
-            ),
+            c.Fact("Difference", difference_text(study, unit)),
         ]
         if grid is not None:
             facts.append(c.Fact("Why they differ", why_text(study, unit)))
@@ -169,6 +165,18 @@ def _target_text(study: SolveResult, flabel: str, funit: str) -> str:
     if target.vehicle is None:
         return f"{flabel} = {value}"
     return f"{flabel} equals the {field_label(target.figure)[0]} of {target.vehicle}, {value}"
+
+
+def difference_text(study: SolveResult, unit: str) -> str:
+    """This tool against the published value, in one sign, and Eq. (18) as the paper uses it."""
+    words = "below" if study.difference < 0 else "above"
+    text = f"{with_unit(f'{study.difference:+.1f}', unit)}"
+    if study.delta_pct is None:
+        return text
+    return (
+        f"{text}: this tool's value is {abs(study.delta_pct):.2f} % {words} the published one "
+        f"(Eq. (18), published minus this tool over published: {study.difference_pct:+.2f} %)"
+    )
 
 
 def grid_text(study: SolveResult, unit: str, funit: str) -> str:

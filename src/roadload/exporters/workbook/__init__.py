@@ -146,9 +146,11 @@ def _write_all(wb, result: ScenarioResult, context: dict, names, plans) -> None:
         }
     )
     f = Formats(wb)
-    about = wb.add_worksheet("About")
-    params = wb.add_worksheet("Parameters")
+    # the answer first: the Summary opens the workbook and its printout
     summary = wb.add_worksheet("Summary")
+    params = wb.add_worksheet("Parameters")
+    about = wb.add_worksheet("About")
+    summary.activate()
     data_sheets = [wb.add_worksheet(p.sheet) for p in plans]
     has_studies = bool(result.studies or result.failed_studies)
     studies = wb.add_worksheet("Studies") if has_studies else None

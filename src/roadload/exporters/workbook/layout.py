@@ -13,7 +13,7 @@ from ...columns import COLUMNS
 from ...errors import ExportError
 from ...models import ALL_VEHICLE_PARAMETERS, CONSTANT_PARAMETERS
 
-FIXED_SHEETS = ("About", "Parameters", "Summary", "Studies")
+FIXED_SHEETS = ("Summary", "Parameters", "About", "Studies")
 """Sheet names the exporter uses itself; vehicle x cycle sheets never take them."""
 SHEET_NAME_MAX = 31
 _SHEET_BAD = re.compile(r"[\[\]:*?/\\\x00-\x1f\x7f]")
