@@ -182,3 +182,31 @@ def test_equations_and_figures_keep_their_text_as_text(shipped):
     assert "<text" in svg and "DejaVu Serif Display" not in svg  # a font the system lacks
     # the figures' axis labels are text too
     assert re.search(r"Cumulative\s+fuel\s+\[L\]", _words(pages))
+
+
+def test_us_road_load_inputs_are_shown_as_entered_beside_their_si_values():
+    """Issue 10, item 7: a reviewer checks the entry against the source's list."""
+    from conftest import scenario_yaml
+    from roadload.exporters.pdf import document, render_html
+    from roadload.report import report_context
+
+    vehicle = """
+  - id: us-car
+    mass_kg: 1500
+    road_load: {f0_lbf: 27.0, f1_lbf_per_mph: 0.2, f2_lbf_per_mph2: 0.02}
+    engine_efficiency: 0.24
+    driveline_efficiency: 0.92
+    recovery_efficiency: 0.65
+    fuel: E10
+"""
+    result = roadload.run_scenario(roadload.parse_scenario(scenario_yaml(vehicles=vehicle)))
+    assert result.vehicles["us-car"].entered == {
+        "f0_n": "27 lbf",
+        "f1_n_per_kmh": "0.2 lbf/mph",
+        "f2_n_per_kmh2": "0.02 lbf/mph\u00b2",
+    }
+    html = render_html(document(result, report_context(result))[0])
+    assert "(entered as 27 lbf)" in html
+    assert "(entered as 0.02 lbf/mph\u00b2)" in html
+    # 27 lbf = 120.1 N, the SI value beside it
+    assert result.vehicles["us-car"].parameters["f0_n"] == pytest.approx(27 * 4.4482216152605)

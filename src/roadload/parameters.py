@@ -79,7 +79,20 @@ def resolve_vehicle(
         vehicle.fuel.source,
         parent,
         inherited,
+        entered_values(vehicle),
     )
+
+
+def entered_values(vehicle: Vehicle) -> dict[str, str]:
+    """The road-load coefficients as entered when the scenario gave the US ones."""
+    rl = vehicle.road_load
+    if rl is None or rl.f0_lbf is None:
+        return {}
+    return {
+        "f0_n": f"{rl.f0_lbf:g} lbf",
+        "f1_n_per_kmh": f"{rl.f1_lbf_per_mph:g} lbf/mph",
+        "f2_n_per_kmh2": f"{rl.f2_lbf_per_mph2:g} lbf/mph\u00b2",
+    }
 
 
 def vehicle_parameters(vehicle: Vehicle) -> dict[str, float]:

@@ -7,7 +7,7 @@ scenario's schema (:mod:`roadload.parameters` builds them from it).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .models import CONSTANT_PARAMETERS, VEHICLE_PARAMETERS, Model, Parameter
 
@@ -31,6 +31,9 @@ class VehicleInputs:
     inherited: frozenset[str] = frozenset()
     """Its parameters that come from the parent unchanged (the scenario does not give
     them for this vehicle); the others are its own."""
+    entered: dict[str, str] = field(default_factory=dict)
+    """Parameters the scenario gave in other units, as entered ("27 lbf"), by name; the
+    engine reads their SI value (:attr:`parameters`)."""
 
     def rows(self) -> list[tuple[Parameter, float]]:
         """Its parameters with their labels, in the order the reports list them."""

@@ -141,3 +141,12 @@ def lower(label: str) -> str:
 def axis_text(label: str, unit: str) -> str:
     """An axis label from a field's label and unit: ``Vehicle mass [kg]``."""
     return capital(label) + (f" [{figs.unit_text(unit)}]" if unit else "")
+
+
+def fmt_entered(value: float, entered: str | None) -> Markup:
+    """A parameter's SI value and, when the scenario gave it in other units, as entered."""
+    if not entered:
+        return fmt_parameter(value)
+    return Markup('{} <span class="entered">(entered as {})</span>').format(
+        fmt_parameter(value), entered
+    )

@@ -23,7 +23,7 @@ from ...study_results import SolveResult
 from .. import figures as figs
 from .. import notes
 from . import context as c
-from .format import FIELD_BY_NAME, capital, fmt, fmt_parameter, symbol_html, unit_html
+from .format import FIELD_BY_NAME, capital, fmt, fmt_entered, symbol_html, unit_html
 from .numbering import number
 from .studies import failed_study_section, solve_headline, study_section
 from .variants import parameter_comparison, variants_section
@@ -278,9 +278,9 @@ _PARAMETER_COLUMNS = (
 )
 
 
-def _parameter_row(label: str, p, value: float) -> c.Row:
-    cells = (label, symbol_html(p.symbol), unit_html(p.unit), fmt_parameter(value), p.equation)
-    return c.Row(cells, False)
+def _parameter_row(label: str, p, value: float, entered: str | None = None) -> c.Row:
+    cells = (label, symbol_html(p.symbol), unit_html(p.unit), fmt_entered(value, entered))
+    return c.Row((*cells, p.equation), False)
 
 
 def vehicle_section(vehicle: VehicleInputs, eqs: Equations) -> c.VehicleSection:
@@ -289,7 +289,7 @@ def vehicle_section(vehicle: VehicleInputs, eqs: Equations) -> c.VehicleSection:
         label = p.label
         if p.name in ("fuel_density_kg_m3", "gcv_mj_kg"):
             label += f" ({vehicle.fuel_name})"
-        rows.append(_parameter_row(label, p, value))
+        rows.append(_parameter_row(label, p, value, vehicle.entered.get(p.name)))
     table = c.table(f"Parameters of {vehicle.name}.", _PARAMETER_COLUMNS, rows)
     models, seen = [], set()
     for aspect in ASPECTS:  # every model the vehicle uses, with its equations

@@ -16,7 +16,7 @@ from ...models import ASPECTS, PARAMETER_BY_NAME
 from ...resolved import VehicleInputs
 from ...run import ScenarioResult
 from . import context as c
-from .format import FIELD_BY_NAME, capital, fmt, fmt_parameter, symbol_html, unit_html
+from .format import FIELD_BY_NAME, capital, fmt, fmt_entered, symbol_html, unit_html
 
 _FIGURES = ("fuel_l_100km", "hybrid_fuel_l_100km", "fuel_saving_pct")
 
@@ -180,7 +180,7 @@ def parameter_comparison(result: ScenarioResult) -> tuple[c.Table, ...]:
         cells: list = [p.label, symbol_html(p.symbol), unit_html(p.unit)]
         for v in vehicles:
             value = v.parameters.get(name)
-            text = fmt_parameter(value) if value is not None else "\u2013"
+            text = fmt_entered(value, v.entered.get(name)) if value is not None else "\u2013"
             cells.append(_marked(text, v is not base and name in var.differs.get(v.id, ())))
         rows.append(c.Row(tuple(cells), False))
     rows += _model_rows(vehicles, base)
