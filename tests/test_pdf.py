@@ -536,6 +536,7 @@ def test_a_sweep_says_which_vehicles_it_skipped(tmp_path, monkeypatch):
     reader = pypdf.PdfReader(folder / "test.pdf")
     words = " ".join(" ".join(_pages(reader)).split())
     assert (
-        "Skipped ref-1200: its rolling_resistance model is 'speed_linear', which has no mu_s; "
-        "rl: it gives road_load coefficients instead"
+        # vehicles by name in the report (the JSON keeps the ids)
+        "Skipped Reference car (Table 1): its rolling_resistance model is 'speed_linear', "
+        "which has no mu_s; rl: it gives road_load coefficients instead"
     ) in words

@@ -540,8 +540,9 @@ def appendix_section(result: ScenarioResult) -> tuple[c.AppendixSection, ...]:
 
 def studies_section(result: ScenarioResult) -> tuple[c.StudiesSection, ...]:
     """The Studies section, or none: a scenario without studies has no page for them."""
+    names = {vid: v.name for vid, v in result.vehicles.items()}
     studies = tuple(
-        failed_study_section(s) if isinstance(s, StudyFailure) else study_section(s)
+        failed_study_section(s) if isinstance(s, StudyFailure) else study_section(s, names)
         for s in notes.ordered_studies(result)
     )
     if not studies:

@@ -8,6 +8,7 @@ figures and tables, unnumbered; :func:`study_section` wraps them.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 
 import pandas as pd
@@ -423,8 +424,40 @@ BUILDERS: dict[type[StudyResult], Callable[..., Parts]] = {
 """The builder of each study result type (every type of ``RESULT_TYPES``)."""
 
 
-def study_section(study: StudyResult) -> c.StudySection:
-    """The report's section of one study, by the type of its result."""
+def with_names(study: StudyResult, names: dict[str, str]) -> StudyResult:
+    """The study as the report shows it: vehicles by their names, not their ids (the
+    CSV and JSON beside the report keep the ids)."""
+    if not names:
+        return study
+    name = names.get
+    changes: dict = {}
+    for attr in ("table", "series"):
+        frame = getattr(study, attr)
+        if frame is not None and "vehicle" in frame.columns:
+            frame = frame.copy()
+            frame["vehicle"] = [name(v, v) for v in frame["vehicle"]]
+            changes[attr] = frame
+    for attr in ("vehicles",):
+        if hasattr(study, attr):
+            changes[attr] = tuple(name(v, v) for v in getattr(study, attr))
+    for attr in ("vehicle", "series_vehicle"):
+        if isinstance(getattr(study, attr, None), str):
+            changes[attr] = name(getattr(study, attr), getattr(study, attr))
+    target = getattr(study, "target", None)
+    if target is not None and target.vehicle is not None:
+        changes["target"] = dataclasses.replace(
+            target, vehicle=name(target.vehicle, target.vehicle)
+        )
+    if getattr(study, "skipped", ()):
+        changes["skipped"] = tuple(
+            dataclasses.replace(s, vehicle=name(s.vehicle, s.vehicle)) for s in study.skipped
+        )
+    return dataclasses.replace(study, **changes)
+
+
+def study_section(study: StudyResult, names: dict[str, str] | None = None) -> c.StudySection:
+    """The report's section of one study, by the type of its result (vehicles by name)."""
+    study = with_names(study, names or {})
     build = BUILDERS.get(type(study))
     if build is None:
         raise TypeError(
