@@ -157,12 +157,14 @@ def test_a_file_in_the_scenarios_folder_is_quoted(outside):
 
 
 def test_a_scenario_nested_too_deeply_is_a_named_error(write):
-    # PyYAML recursed into a RecursionError that stopped the whole batch
+    # PyYAML's own parser recursed into a RecursionError that stopped the whole batch;
+    # libyaml (used where PyYAML has it) stops at its nesting limit
     path = write("deep.yaml", "scenario: [" + "[" * 5000 + "]" * 5000 + "]\n")
     with pytest.raises(ScenarioError) as err:
         roadload.load_scenario(path)
-    assert str(err.value) == (
-        f"{path}: not valid YAML here: nested too deeply (hundreds of levels)"
+    assert str(err.value) in (
+        f"{path}: line 1, column 1010: not valid YAML: exceeded maximum nesting depth",
+        f"{path}: not valid YAML here: nested too deeply (hundreds of levels)",
     )
 
 

@@ -105,8 +105,9 @@ def vehicle_with(old: str, new: str) -> str:
         ),
         (
             "scenario: [\n",
-            "s.yaml: line 2, column 1: not valid YAML: expected the node content, "
-            "but found '<stream end>'",
+            # libyaml's words (PyYAML's own parser: "expected the node content, but found
+            # '<stream end>'")
+            "s.yaml: line 2, column 1: not valid YAML: did not find expected node content",
         ),
         ("- just a list\n", "s.yaml: a scenario file must be a YAML mapping"),
         (

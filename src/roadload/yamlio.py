@@ -2,7 +2,8 @@
 
 PyYAML's loaders silently keep the last of two equal keys, so a scenario with
 ``mass_kg`` written twice would run with whichever came last. This loader
-builds on :class:`yaml.SafeLoader` (no arbitrary objects) and raises instead.
+builds on :class:`yaml.SafeLoader` (no arbitrary objects; libyaml's CSafeLoader
+when PyYAML has it) and raises instead.
 """
 
 from __future__ import annotations
@@ -19,7 +20,12 @@ class DuplicateKeyError(yaml.constructor.ConstructorError):
     pass
 
 
-class _UniqueKeySafeLoader(yaml.SafeLoader):
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""libyaml's safe loader where PyYAML has it (about ten times faster on a large scenario;
+the same safe constructor), else the pure-Python one."""
+
+
+class _UniqueKeySafeLoader(_SAFE_LOADER):
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):
             self.flatten_mapping(node)
