@@ -227,3 +227,34 @@ def test_scenario_warnings_cycles_first_then_vehicles_and_run_keeps_them():
 def test_a_plausible_scenario_has_no_warnings():
     result = roadload.run_scenario(roadload.parse_scenario(scenario_yaml(), None))
     assert result.warnings == []
+
+
+# -- a road-load rolling term that turns negative within the cycles' speeds ---------------
+
+COAST_DOWN = """
+  - id: cd
+    mass_kg: 1200
+    road_load: {{f0_n: 100, f1_n_per_kmh: {f1}, f2_n_per_kmh2: 0.03}}
+    engine_efficiency: 0.24
+    driveline_efficiency: 0.92
+    recovery_efficiency: 0.65
+    fuel: E10
+"""
+
+
+def test_a_rolling_term_negative_at_the_top_speed_warns():
+    # WLTC 3b tops at 131.3 km/h: 100 - 1.0 x 131.3 = -31.3 N
+    scenario = roadload.parse_scenario(scenario_yaml(vehicles=COAST_DOWN.format(f1=-1.0)))
+    (w,) = scenario.warnings
+    assert (w.code, w.where) == ("road_load", "vehicles[0].road_load.f1_n_per_kmh")
+    assert w.message == (
+        "the rolling term f0 + f1 V (vehicle 'cd') is -31.3 N at 131.3 km/h (the cycles' top "
+        "speed): a negative rolling resistance pushes the car; a coast-down fit's f1 may be "
+        "slightly negative, f0 + f1 V should not"
+    )
+
+
+def test_a_slightly_negative_f1_that_keeps_the_term_positive_is_silent():
+    # 100 - 0.7 x 131.3 = 8.1 N: still a resistance
+    scenario = roadload.parse_scenario(scenario_yaml(vehicles=COAST_DOWN.format(f1=-0.7)))
+    assert scenario.warnings == []

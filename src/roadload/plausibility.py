@@ -77,7 +77,7 @@ def cycle_warnings(cycle: Cycle, facts: CycleFacts, file, where: str) -> list[In
     return out
 
 
-def vehicle_warnings(vehicle, file, where: str) -> list[InputWarning]:
+def vehicle_warnings(vehicle, file, where: str, top_speed_kmh: float = 0.0) -> list[InputWarning]:
     """Warnings about one vehicle's inputs (``vehicle`` is a validated scenario vehicle;
     ``where`` its place in the file, ``vehicles[0]``: the warning names the field below it)."""
     who = f"(vehicle {vehicle.id!r})"
@@ -104,6 +104,19 @@ def vehicle_warnings(vehicle, file, where: str) -> list[InputWarning]:
                     "fraction (0.24, not 24 or 0.0024)",
                 )
             )
+    rl = vehicle.road_load
+    if rl is not None and rl.f0_n + rl.f1_n_per_kmh * top_speed_kmh < 0:
+        rolling = rl.f0_n + rl.f1_n_per_kmh * top_speed_kmh
+        out.append(
+            InputWarning(
+                "road_load",
+                file,
+                f"{where}.road_load.f1_n_per_kmh",
+                f"the rolling term f0 + f1 V {who} is {rolling:.1f} N at {top_speed_kmh:.1f} "
+                "km/h (the cycles' top speed): a negative rolling resistance pushes the car; "
+                "a coast-down fit's f1 may be slightly negative, f0 + f1 V should not",
+            )
+        )
     return out
 
 
@@ -113,8 +126,9 @@ def scenario_warnings(scenario, facts: dict[str, CycleFacts]) -> list[InputWarni
     for i, cycle in enumerate(scenario.cycles):
         where = f"cycles[{i}] ({cycle.name})"
         out += cycle_warnings(cycle, facts[cycle.name], scenario.path, where)
+    top = max((f.top_speed_kmh for f in facts.values()), default=0.0)
     for i, vehicle in enumerate(scenario.vehicles):
-        out += vehicle_warnings(vehicle, scenario.path, f"vehicles[{i}]")
+        out += vehicle_warnings(vehicle, scenario.path, f"vehicles[{i}]", top)
     return out
 
 
