@@ -14,7 +14,7 @@ import openpyxl
 
 from roadload.exporters.workbook import DATA_FIRST_ROW, DATA_NAME_ROW, FIXED_SHEETS
 from roadload.exporters.workbook.input_cells import cell_parameters, model_number, switchable
-from roadload.exporters.workbook.layout import PARAM_FIRST_VEHICLE_COL, index_key
+from roadload.exporters.workbook.layout import PARAM_FIRST_VEHICLE_COL, index_key, model_key
 from roadload.run import ScenarioResult
 
 PARAM_HEAD_ROW = 3
@@ -31,8 +31,11 @@ ABS_TOL = 1e-9
 stops, where a relative tolerance is meaningless)."""
 
 
-def close(got, want: float) -> bool:
-    """A cell's value equals the engine's: within the tolerances, NaN shown as #N/A."""
+def close(got, want: float | str) -> bool:
+    """A cell's value equals the engine's: within the tolerances, NaN shown as #N/A; a
+    text (a model's name) exactly."""
+    if isinstance(want, str):
+        return got == want
     if not math.isfinite(want):
         return got in ("#N/A", "#NUM!", "#DIV/0!")
     if isinstance(got, bool) or not isinstance(got, int | float):
@@ -126,6 +129,8 @@ def _parameter_value(result: ScenarioResult, vehicle_id: str, field: str):
     for aspect in switchable(vehicle):
         if field == index_key(aspect):
             return float(model_number(vehicle, aspect))
+        if field == model_key(aspect):  # a variant's inherited model choice: a formula
+            return vehicle.models[aspect].name
     if field in vehicle.parameters:
         return float(vehicle.parameters[field])
     if vehicle.parent is not None:
@@ -146,7 +151,8 @@ def _parameter_values(rows, result: ScenarioResult) -> dict:
                 continue
             want = _parameter_value(result, vid, row[4])
             # (None: an empty cell; a formula of it, an inherited one, shows 0)
-            out[("Parameters", _coord(r, PARAM_FIRST_VEHICLE_COL + j))] = want or 0.0
+            key = ("Parameters", _coord(r, PARAM_FIRST_VEHICLE_COL + j))
+            out[key] = want if isinstance(want, str) else (want or 0.0)
     return out
 
 
@@ -182,7 +188,7 @@ def _column_scales(want: dict) -> dict[tuple[str, str], float]:
     scales: dict[tuple[str, str], float] = {}
     for (sheet, coord), value in want.items():
         key = (sheet, coord.rstrip("0123456789"))
-        if math.isfinite(value):
+        if isinstance(value, float) and math.isfinite(value):
             scales[key] = max(scales.get(key, 0.0), abs(value))
     return scales
 

@@ -147,6 +147,19 @@ def live(tmp_path_factory):
     dst = base / "parent-edit.xlsx"
     set_cells(hill_book, dst, {"base_drag_coefficient": 0.36})
     out["parent"] = (roadload.run_scenario(edited), hill_book, dst)
+    # the base car's rotating-mass model: the variants, which do not choose one, follow
+    assert text.count("    fuel: E10\n") == 1
+    switched = roadload.parse_scenario(
+        text.replace(
+            "    fuel: E10\n",
+            "    fuel: E10\n    rotating_masses: {model: gear_ratio, overall_ratio: 10}\n",
+        ),
+        hill_scenario.path,
+    )
+    dst = base / "parent-model.xlsx"
+    edits = {"base_rotating_masses_model": "gear_ratio", "base_overall_ratio": 10.0}
+    set_cells(hill_book, dst, edits)
+    out["parent-model"] = (roadload.run_scenario(switched), hill_book, dst)
     out["hill"] = (hill, hill_book, hill_book)
     return out
 
@@ -188,6 +201,16 @@ def test_editing_a_parent_value_carries_to_its_variants(live, recalculated):
     for vid in ("base", "base-heavy", "base-eq4"):
         assert (after[vid] != fuel[vid]).all(), vid  # inherits C_D: follows the edit
     assert (after["base-low-drag"] == fuel["base-low-drag"]).all()  # its own C_D
+
+
+def test_switching_a_parents_model_carries_to_the_variants_that_do_not_choose_one(
+    live, recalculated
+):
+    result, original, _ = live["parent-model"]
+    assert all(v.models["rotating_masses"].name == "gear_ratio" for v in result.vehicles.values())
+    n, bad = mismatches(original, recalculated["parent-model"], result)
+    assert n > 0
+    assert not bad, bad
 
 
 def _validations(ws) -> dict[str, object]:

@@ -79,8 +79,20 @@ def resolve_vehicle(
         vehicle.fuel.source,
         parent,
         inherited,
+        inherited_models(models, parent, own_keys),
         entered_values(vehicle),
     )
+
+
+def inherited_models(
+    models: dict[str, reg.Model], parent: str | None, own_keys: frozenset[str]
+) -> frozenset[str]:
+    """The aspects chosen by a YAML key (``rolling_resistance:``) the vehicle leaves to its
+    parent."""
+    if parent is None:
+        return frozenset()
+    keys = {a: reg.ASPECTS[a].key for a in models}
+    return frozenset(a for a, key in keys.items() if key is not None and key not in own_keys)
 
 
 def entered_values(vehicle: Vehicle) -> dict[str, str]:

@@ -31,6 +31,8 @@ class VehicleInputs:
     inherited: frozenset[str] = frozenset()
     """Its parameters that come from the parent unchanged (the scenario does not give
     them for this vehicle); the others are its own."""
+    inherited_models: frozenset[str] = frozenset()
+    """The aspects whose model comes from the parent (the vehicle does not choose one)."""
     entered: dict[str, str] = field(default_factory=dict)
     """Parameters the scenario gave in other units, as entered ("27 lbf"), by name; the
     engine reads their SI value (:attr:`parameters`)."""

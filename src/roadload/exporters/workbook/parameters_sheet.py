@@ -90,9 +90,15 @@ def _write_model_rows(wb, ws, f: Formats, row: int, vehicles, names) -> int:
         for j, v in enumerate(vehicles):
             if aspect not in switchable(v):
                 ws.write_string(row, PARAM_FIRST_VEHICLE_COL + j, model_text(v, aspect), f.wrap)
+        live_ids = {v.id for _, v in live}
         for j, v in live:
             col = PARAM_FIRST_VEHICLE_COL + j
-            ws.write_string(row, col, v.models[aspect].name, f.choice)
+            if aspect in v.inherited_models and v.parent in live_ids:
+                # the parent's choice until the variant picks its own from the list
+                parent_cell = names[v.parent][model_key(aspect)]
+                ws.write_formula(row, col, f"={parent_cell}", f.choice, v.models[aspect].name)
+            else:
+                ws.write_string(row, col, v.models[aspect].name, f.choice)
             wb.define_name(
                 names[v.id][model_key(aspect)], f"=Parameters!${xl_col_to_name(col)}${row + 1}"
             )
