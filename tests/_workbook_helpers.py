@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import functools
 import math
+import re
+import zipfile
 from pathlib import Path
 
 import openpyxl
@@ -228,3 +230,12 @@ def mismatches(
     return len(formulas), bad[:limit] + (
         [f"... {len(bad) - limit} more"] if len(bad) > limit else []
     )
+
+
+def sheet_xml_path(z: zipfile.ZipFile, title: str) -> str:
+    """The part of an .xlsx archive that holds the sheet named ``title``."""
+    book = z.read("xl/workbook.xml").decode()
+    rels = z.read("xl/_rels/workbook.xml.rels").decode()
+    rid = re.search(rf'<sheet name="{title}" sheetId="\d+" r:id="(rId\d+)"', book).group(1)
+    target = re.search(rf'<Relationship Id="{rid}" Type="[^"]+" Target="([^"]+)"', rels).group(1)
+    return "xl/" + target

@@ -55,6 +55,19 @@ TABLE1_VEHICLE = """
 """
 
 
+TABLE1_MAPPING = {
+    "id": "ref-1200",
+    "mass_kg": 1200,
+    "drag_coefficient": 0.30,
+    "frontal_area_m2": 2.0,
+    "engine_efficiency": 0.24,
+    "driveline_efficiency": 0.92,
+    "recovery_efficiency": 0.65,
+    "fuel": "E10",
+}
+"""The same vehicle as a mapping (for ``parse_scenario`` of a dict)."""
+
+
 def scenario_yaml(cycles: str = "[wltc_class3b]", vehicles: str = TABLE1_VEHICLE, extra: str = ""):
     """A minimal valid scenario text around the paper's Table 1 vehicle."""
     return f"scenario: test\ntitle: test scenario\ncycles: {cycles}\nvehicles:{vehicles}{extra}"

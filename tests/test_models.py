@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import roadload
+from conftest import TABLE1_MAPPING
 from roadload import equations as eq
 from roadload import models
 from roadload.columns import COLUMNS, computation
@@ -27,16 +28,7 @@ from roadload.summary import SUM_COLUMNS, figures_from_sums, totals
 CHOSEN = ("rolling_resistance", "rotating_masses")
 CHOSEN_MODELS = [m for m in models.MODELS if m.aspect in CHOSEN]
 
-BASE = {
-    "id": "car",
-    "mass_kg": 1200,
-    "drag_coefficient": 0.30,
-    "frontal_area_m2": 2.0,
-    "engine_efficiency": 0.24,
-    "driveline_efficiency": 0.92,
-    "recovery_efficiency": 0.65,
-    "fuel": "E10",
-}
+BASE = {**TABLE1_MAPPING, "id": "car"}
 ROAD_LOAD = {"f0_n": 120.0, "f1_n_per_kmh": 0.6, "f2_n_per_kmh2": 0.03}
 
 # Plausible values of every model parameter, inside its range (the range is tested in

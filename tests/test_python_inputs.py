@@ -7,18 +7,10 @@ import pandas as pd
 import pytest
 
 import roadload
+from conftest import TABLE1_MAPPING
 from roadload.errors import CycleError
 
-CAR = {
-    "id": "car",
-    "mass_kg": 1200,
-    "drag_coefficient": 0.30,
-    "frontal_area_m2": 2.0,
-    "engine_efficiency": 0.24,
-    "driveline_efficiency": 0.92,
-    "recovery_efficiency": 0.65,
-    "fuel": "E10",
-}
+CAR = {**TABLE1_MAPPING, "id": "car"}
 
 
 def test_a_cycle_from_a_dataframe_runs_like_the_same_cycle_from_a_file(tmp_path):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import roadload
-from conftest import SCENARIOS, scenario_yaml
+from conftest import SCENARIOS, TABLE1_MAPPING, scenario_yaml
 from roadload import models
 from roadload.errors import ScenarioError
 from roadload.fuels import BUILTIN_FUELS
@@ -245,16 +245,7 @@ def test_shipped_own_scenario_shows_grade_user_cycle_and_inheritance():
 
 # -- the range of every numeric input ---------------------------------------
 
-TABLE1 = {
-    "id": "ref-1200",
-    "mass_kg": 1200,
-    "drag_coefficient": 0.30,
-    "frontal_area_m2": 2.0,
-    "engine_efficiency": 0.24,
-    "driveline_efficiency": 0.92,
-    "recovery_efficiency": 0.65,
-    "fuel": "E10",
-}
+TABLE1 = TABLE1_MAPPING
 ROAD_LOAD_SI = {"f0_n": 120.0, "f1_n_per_kmh": 0.6, "f2_n_per_kmh2": 0.03}
 ROAD_LOAD_US = {"f0_lbf": 27.0, "f1_lbf_per_mph": 0.2, "f2_lbf_per_mph2": 0.02}
 

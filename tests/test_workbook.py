@@ -22,7 +22,14 @@ import xlsxwriter
 
 import roadload
 from _problem_scenario import ONLY_FAILING, STALE, problem_result
-from _workbook_helpers import close, formula_cells, mismatches, summary_column, values
+from _workbook_helpers import (
+    close,
+    formula_cells,
+    mismatches,
+    sheet_xml_path,
+    summary_column,
+    values,
+)
 from lo_recalc import recalculate, require_soffice
 from roadload import columns, models
 from roadload.errors import ExportError
@@ -203,7 +210,7 @@ def _set_parameter(src: Path, dst: Path, name: str, value: float) -> None:
     assert sheet == "Parameters"
     coord = coord.replace("$", "")
     with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
-        sheet_xml = _sheet_xml_path(zin, "Parameters")
+        sheet_xml = sheet_xml_path(zin, "Parameters")
         for info in zin.infolist():
             data = zin.read(info.filename)
             if info.filename == sheet_xml:
@@ -213,14 +220,6 @@ def _set_parameter(src: Path, dst: Path, name: str, value: float) -> None:
                 assert n == 1, f"cell {coord} not found in {sheet_xml}"
                 data = text.encode("utf-8")
             zout.writestr(info, data)
-
-
-def _sheet_xml_path(z: zipfile.ZipFile, title: str) -> str:
-    book = z.read("xl/workbook.xml").decode()
-    rels = z.read("xl/_rels/workbook.xml.rels").decode()
-    rid = re.search(rf'<sheet name="{title}" sheetId="\d+" r:id="(rId\d+)"', book).group(1)
-    target = re.search(rf'<Relationship Id="{rid}" Type="[^"]+" Target="([^"]+)"', rels).group(1)
-    return "xl/" + target
 
 
 @pytest.fixture(scope="module")

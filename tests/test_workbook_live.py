@@ -19,7 +19,7 @@ import pytest
 import yaml
 
 import roadload
-from _workbook_helpers import mismatches, values
+from _workbook_helpers import mismatches, sheet_xml_path, values
 from lo_recalc import recalculate, require_soffice
 from roadload import models
 from roadload.exporters.workbook import write_workbook
@@ -86,7 +86,7 @@ def set_cells(src: Path, dst: Path, edits: dict[str, float | str]) -> None:
     """Copy a workbook, setting the Parameters cells behind defined names (numbers or text)."""
     coords = _defined_cells(src, list(edits))
     with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
-        sheet_xml = _sheet_xml_path(zin, "Parameters")
+        sheet_xml = sheet_xml_path(zin, "Parameters")
         for info in zin.infolist():
             data = zin.read(info.filename)
             if info.filename == sheet_xml:
@@ -107,14 +107,6 @@ def _set_cell(xml: str, coord: str, value) -> str:
     else:
         cell = f'<c r="{coord}"{attrs}><v>{float(value)!r}</v></c>'
     return xml[: match.start()] + cell + xml[match.end() :]
-
-
-def _sheet_xml_path(z: zipfile.ZipFile, title: str) -> str:
-    book = z.read("xl/workbook.xml").decode()
-    rels = z.read("xl/_rels/workbook.xml.rels").decode()
-    rid = re.search(rf'<sheet name="{title}" sheetId="\d+" r:id="(rId\d+)"', book).group(1)
-    target = re.search(rf'<Relationship Id="{rid}" Type="[^"]+" Target="([^"]+)"', rels).group(1)
-    return "xl/" + target
 
 
 @pytest.fixture(scope="module")

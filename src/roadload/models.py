@@ -152,18 +152,28 @@ _RATIO = Limit(
 _FR_EQ = "Eq. (2)"
 
 
-def _rolling(name, summary, description, parameters, function, args, formula, equations, **kw):
-    return Model(
-        "rolling_resistance",
-        name,
-        summary,
-        description,
-        parameters,
-        {"f_r": Computation(function, args, formula)},
-        equations,
-        field_prefix="rolling_resistance.",
-        **kw,
-    )
+def _one_column(aspect: str, column: str):
+    """A record maker for the models of ``aspect``, each computing the one ``column``."""
+
+    def make(name, summary, description, parameters, function, args, formula, equations, **kw):
+        computations = {column: Computation(function, args, formula)}
+        return Model(
+            aspect,
+            name,
+            summary,
+            description,
+            parameters,
+            computations,
+            equations,
+            field_prefix=f"{aspect}.",
+            **kw,
+        )
+
+    return make
+
+
+_rolling = _one_column("rolling_resistance", "f_r")
+_rotating = _one_column("rotating_masses", "gamma")
 
 
 CHECK_SPEED_KMH = 250.0
@@ -304,20 +314,6 @@ ROLLING_RESISTANCE: tuple[Model, ...] = (
 )
 
 # -- rotating masses -----------------------------------------------------------------
-
-
-def _rotating(name, summary, description, parameters, function, args, formula, equations, **kw):
-    return Model(
-        "rotating_masses",
-        name,
-        summary,
-        description,
-        parameters,
-        {"gamma": Computation(function, args, formula)},
-        equations,
-        field_prefix="rotating_masses.",
-        **kw,
-    )
 
 
 def _gamma_gear_ratio(overall_ratio, speed_kmh):

@@ -121,7 +121,7 @@ def _model_class(model: models.Model) -> type[BaseModel]:
     tag = Literal[model.name]  # type: ignore[valid-type]
     fields: dict[str, Any] = {"model": (tag, model.name) if model.default else (tag, ...)}
     for p in model.parameters:
-        bounded = Annotated[float, LIMITS[model.field_path(p.name)].field()]
+        bounded = Annotated[float, p.limit.field()]
         fields[p.name] = (bounded, ... if p.default is None else p.default)
     name = "".join(w.capitalize() for w in model.name.split("_")) + "".join(
         w.capitalize() for w in model.aspect.split("_")

@@ -58,22 +58,18 @@ def reference_figures(figures: dict, reference: Reference | None) -> dict:
     out: dict = {f.name: (float("nan") if f.unit else "") for f in REFERENCE_FIELDS}
     if reference is None:
         return out
+    # a field without a function is the reference's attribute of that name (the
+    # ``reference_`` prefix aside): a value or a text the scenario gives, or None
     given = {
-        "reference_fuel_l_100km": reference.fuel_l_100km,
-        "reference_hybrid_fuel_l_100km": reference.hybrid_fuel_l_100km,
-        "published_fuel_l_100km": reference.published_fuel_l_100km,
-        "published_hybrid_fuel_l_100km": reference.published_hybrid_fuel_l_100km,
-        "published_diff_pct": reference.published_diff_pct,
-        "published_hybrid_diff_pct": reference.published_hybrid_diff_pct,
+        f.name: getattr(reference, f.name.removeprefix("reference_"))
+        for f in REFERENCE_FIELDS
+        if f.function is None
     }
-    given = {k: v for k, v in given.items() if v is not None}
-    out |= given
-    scope = {**figures, **given}
+    out |= {k: v for k, v in given.items() if v is not None}
+    scope = {**figures, **{k: v for k, v in given.items() if v is not None}}
     for f in REFERENCE_FIELDS:
         if f.function is not None and all(a in scope for a in f.args):
             out[f.name] = f.function(*(scope[a] for a in f.args))
-    out["reference_source"] = reference.source
-    out["published_source"] = reference.published_source
     return out
 
 

@@ -317,8 +317,9 @@ def cycle_from_frame(
     are numbered from 1 in messages, which name the cycle ``<frame NAME>``.
     """
     path = Path(f"<frame {name}>")
-    columns = {str(k): v for k, v in dict(frame).items()}
-    if len(columns) != len(dict(frame)):
+    given = dict(frame)
+    columns = {str(k): v for k, v in given.items()}
+    if len(columns) != len(given):
         raise CycleError(path, None, "two columns have the same name once written as text")
     header = list(columns)
     cols = header_columns(header, path, list(ignore_columns), True)
