@@ -36,6 +36,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("run",),
     # writing
     ("exporters",),
+    ("workbooks",),
     ("reportdir", "formats"),
     ("report",),
     ("batch",),

@@ -440,7 +440,8 @@ def parse_scenario(
     if given:
         text = (
             "".join(
-                f"# cycles[{i}] ({c.name}): given in Python, {c.time_s.size} samples\n"
+                f"# cycles[{i}] ({c.name}): {c.source or 'given in Python'}, "
+                f"{c.time_s.size} samples\n"
                 for i, c in given.items()
             )
             + text

@@ -145,3 +145,37 @@ def defined_names(vehicle_ids: Sequence[str]) -> dict[str, dict[str, str]]:
         used.update(n.casefold() for n in names.values())
         out[vid] = names
     return out
+
+
+# -- the source sheet: what a workbook was written from (read back by roadload.workbooks)
+
+SOURCE_SHEET = "roadload"
+"""The (very hidden) sheet that says a workbook is roadload's and holds what it was
+written from: its kind, format version and the scenario, as text cells."""
+SOURCE_MARKER = "roadload workbook"
+"""Cell A1 of :data:`SOURCE_SHEET`."""
+SOURCE_FORMAT = 1
+"""Cell C1: the layout version a reader checks before it reads anything else."""
+KIND_REPORT = "report"
+"""Cell B1 of a workbook ``report`` wrote for a scenario (live formulas)."""
+KIND_INPUT = "input"
+"""Cell B1 of an input workbook (``report --new-workbook``)."""
+SOURCE_CHUNK = 32_000
+"""Characters per cell of a long text on the source sheet (a cell holds 32,767)."""
+SOURCE_ROWS = ("scenario", "state", "cycles")
+"""Rows 2, 3, 4 of the source sheet, by their label in column A: the scenario's YAML
+text as given, the JSON of every input cell as written (name, kind, exact value), and
+the JSON of the user cycles' exact samples; each text runs over the cells from B on."""
+
+
+def write_source_sheet(ws, kind: str, texts: dict[str, str]) -> None:
+    """Fill the (new, empty) source sheet: the marker row, then one row per text."""
+    ws.write_string(0, 0, SOURCE_MARKER)
+    ws.write_string(0, 1, kind)
+    ws.write_number(0, 2, SOURCE_FORMAT)
+    for row, label in enumerate(SOURCE_ROWS, start=1):
+        text = texts.get(label, "")
+        ws.write_string(row, 0, label)
+        for k in range(0, len(text), SOURCE_CHUNK):
+            ws.write_string(row, 1 + k // SOURCE_CHUNK, text[k : k + SOURCE_CHUNK])
+    ws.very_hidden()
