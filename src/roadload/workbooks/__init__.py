@@ -28,14 +28,14 @@ from .opening import is_workbook_path, open_workbook, read_source
 
 def describe_workbook(path: str | Path) -> Described:
     """What a roadload workbook describes, not yet validated (see :func:`read_workbook`)."""
-    from .input_reader import read_input_workbook
-    from .report_reader import read_report_workbook
-
     path = Path(path)
     wb = open_workbook(path)
     try:
         kind, texts = read_source(wb, path)
-        reader = read_report_workbook if kind == KIND_REPORT else read_input_workbook
+        if kind == KIND_REPORT:
+            from .report_reader import read_report_workbook as reader
+        else:
+            from .input_reader import read_input_workbook as reader
         return reader(wb, path, texts)
     finally:
         wb.close()

@@ -81,6 +81,7 @@ from .layout import (
 )
 from .parameters_sheet import write_parameters
 from .plan import DataSheet, plan_sheets
+from .source import SourceState, write_source
 from .studies_sheet import write_studies
 from .summary_sheet import write_summary
 
@@ -155,11 +156,17 @@ def _write_all(wb, result: ScenarioResult, context: dict, names, plans) -> None:
     has_studies = bool(result.studies or result.failed_studies)
     studies = wb.add_worksheet("Studies") if has_studies else None
     write_about(about, f, result, context, plans, names)
-    write_parameters(wb, params, f, result, names)
-    goal_cells = write_summary(wb, summary, f, result, plans)
+    state = SourceState()
+    write_parameters(wb, params, f, result, names, state)
+
+    def on_ref(plan, name, row, col, value):
+        state.reference(result, plan, name, row, col, value)
+
+    goal_cells = write_summary(wb, summary, f, result, plans, on_ref)
     for ws, plan in zip(data_sheets, plans, strict=True):
         write_data_sheet(wb, ws, f, plan, result.table(plan.vehicle_id, plan.cycle_name))
     if studies is not None:
         for vid, vehicle_names in names.items():
             goal_cells |= {(vid, k): name for k, name in vehicle_names.items()}
         write_studies(studies, f, notes.ordered_studies(result), goal_cells, wb)
+    write_source(wb, result, state, plans)

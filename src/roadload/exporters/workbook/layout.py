@@ -41,6 +41,10 @@ PARAM_FIRST_VEHICLE_COL = 5
 
 VALUE_NOTE = "values, not formulas"
 
+VEHICLE_TEXT_KEYS = ("name", "inherits", "fuel", "fuel_source")
+"""Keys, in :func:`defined_names`, of a vehicle's text cells on the Parameters sheet (its
+name is an input; the others say what the scenario gave and are read back unchanged)."""
+
 SWITCHABLE_ASPECTS = ("rolling_resistance", "rotating_masses")
 """Aspects whose model is a dropdown cell of the Parameters sheet: the columns they
 compute choose their formula from it (CHOOSE over the registry's formulas)."""
@@ -135,7 +139,7 @@ def defined_names(vehicle_ids: Sequence[str]) -> dict[str, dict[str, str]]:
         base = _name_prefix(vid)
         prefix, k = base, 1
         while True:
-            keys = [p.name for p in ALL_VEHICLE_PARAMETERS]
+            keys = [p.name for p in ALL_VEHICLE_PARAMETERS] + list(VEHICLE_TEXT_KEYS)
             keys += [k(a) for a in SWITCHABLE_ASPECTS for k in (model_key, index_key)]
             names = {key: f"{prefix}_{key}" for key in keys}
             if not any(n.casefold() in used for n in names.values()):

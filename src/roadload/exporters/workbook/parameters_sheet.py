@@ -77,7 +77,7 @@ class _Cells:
         return self.cells[v.id][name]
 
 
-def _write_model_rows(wb, ws, f: Formats, row: int, vehicles, names) -> int:
+def _write_model_rows(wb, ws, f: Formats, row: int, vehicles, names, state) -> int:
     """Per aspect: the dropdown row and the chosen model's number; returns the next row.
 
     (Constant-memory mode: each row is written whole before the next one.)
@@ -93,15 +93,18 @@ def _write_model_rows(wb, ws, f: Formats, row: int, vehicles, names) -> int:
         live_ids = {v.id for _, v in live}
         for j, v in live:
             col = PARAM_FIRST_VEHICLE_COL + j
+            name = names[v.id][model_key(aspect)]
+            chosen = v.models[aspect].name
             if aspect in v.inherited_models and v.parent in live_ids:
                 # the parent's choice until the variant picks its own from the list
                 parent_cell = names[v.parent][model_key(aspect)]
-                ws.write_formula(row, col, f"={parent_cell}", f.choice, v.models[aspect].name)
+                ws.write_formula(row, col, f"={parent_cell}", f.choice, chosen)
+                state.add(name, "model", "inherited", chosen, vehicle=v.id, aspect=aspect,
+                          parent=parent_cell)  # fmt: skip
             else:
-                ws.write_string(row, col, v.models[aspect].name, f.choice)
-            wb.define_name(
-                names[v.id][model_key(aspect)], f"=Parameters!${xl_col_to_name(col)}${row + 1}"
-            )
+                ws.write_string(row, col, chosen, f.choice)
+                state.add(name, "model", "value", chosen, vehicle=v.id, aspect=aspect)
+            wb.define_name(name, f"=Parameters!${xl_col_to_name(col)}${row + 1}")
             message = (
                 f"The {ASPECTS[aspect].title.lower()} model of {v.id}; the list below the "
                 "constants gives each model's equation. Every column that depends on it "
@@ -122,7 +125,7 @@ def _write_model_rows(wb, ws, f: Formats, row: int, vehicles, names) -> int:
     return row
 
 
-def _write_parameter_row(wb, ws, f: Formats, row: int, p: Parameter, cells: _Cells, names):
+def _write_parameter_row(wb, ws, f: Formats, row: int, p: Parameter, cells: _Cells, names, state):
     write_strings(ws, row, 0, [p.label, p.symbol, p.unit, p.equation, p.name])
     quantity = f"{p.label} {p.symbol}"
     for j, v in enumerate(cells.vehicles):
@@ -130,12 +133,15 @@ def _write_parameter_row(wb, ws, f: Formats, row: int, p: Parameter, cells: _Cel
             continue
         col = PARAM_FIRST_VEHICLE_COL + j
         value = cells.value(v, p.name)
+        name = names[v.id][p.name]
         if cells.inherits(v, p.name):
-            formula = f"={names[v.parent][p.name]}"
+            parent_cell = names[v.parent][p.name]
             # a parent's empty cell reads as 0
             fmt = f.inherited if value is not None else f.inherited_empty
-            ws.write_formula(row, col, formula, fmt, 0 if value is None else value)
+            ws.write_formula(row, col, f"={parent_cell}", fmt, 0 if value is None else value)
             title = f"{p.symbol} (from {v.parent})"
+            state.add(name, "parameter", "inherited", value, vehicle=v.id, parameter=p.name,
+                      parent=parent_cell)  # fmt: skip
         else:
             fmt = f.override if v.parent and p.name in v.parameters else f.input
             if value is None:
@@ -143,16 +149,46 @@ def _write_parameter_row(wb, ws, f: Formats, row: int, p: Parameter, cells: _Cel
             else:
                 ws.write_number(row, col, value, fmt)
             title = f"{p.symbol} of {v.id}"
+            kind = "blank" if value is None else "value"
+            state.add(name, "parameter", kind, value, vehicle=v.id, parameter=p.name)
         equation = _equation_text(p)
         if value is None:
             equation += "; required by that model: give it before choosing the model"
         ws.data_validation(
             row, col, row, col, number_rule(row, col, p.limit, title, quantity, equation)
         )
-        wb.define_name(names[v.id][p.name], f"=Parameters!${xl_col_to_name(col)}${row + 1}")
+        wb.define_name(name, f"=Parameters!${xl_col_to_name(col)}${row + 1}")
 
 
-def write_parameters(wb, ws, f: Formats, result: ScenarioResult, names) -> None:
+_TEXT_ROLES = {"name": "vehicle_name"}
+"""The role of a text row's cells in the source state: the name is an input, the rest
+say what the scenario gave (read back unchanged)."""
+
+
+def _write_text_row(wb, ws, f: Formats, row: int, label_key, vehicles, names, state) -> int:
+    """One row of text cells, a vehicle's each a defined name; returns the next row."""
+    label, key = label_key
+    texts = [
+        {"name": v.name, "inherits": v.parent or "", "fuel": v.fuel_name,
+         "fuel_source": v.fuel_source}[key]
+        for v in vehicles
+    ]  # fmt: skip
+    field = "fuel.source" if key == "fuel_source" else key
+    fit_row(ws, row, [(t, PARAM_VEHICLE_WIDTH) for t in texts])
+    write_strings(ws, row, 0, [label, "", "", "", field], f.wrap)
+    for j, (v, text) in enumerate(zip(vehicles, texts, strict=True)):
+        col = PARAM_FIRST_VEHICLE_COL + j
+        if text:
+            ws.write_string(row, col, text, f.input if key == "name" else f.wrap)
+        elif key == "name":
+            ws.write_blank(row, col, None, f.input)
+        name = names[v.id][key]
+        wb.define_name(name, f"=Parameters!${xl_col_to_name(col)}${row + 1}")
+        state.add(name, _TEXT_ROLES.get(key, "text"), "text", text, vehicle=v.id, field=key)
+    return row + 1
+
+
+def write_parameters(wb, ws, f: Formats, result: ScenarioResult, names, state) -> None:
     """The vehicles' parameters and models, the constants, the model lists and the names."""
     vehicles = list(result.vehicles.values())
     last_col = PARAM_FIRST_VEHICLE_COL + len(vehicles) - 1
@@ -175,26 +211,17 @@ def write_parameters(wb, ws, f: Formats, result: ScenarioResult, names) -> None:
     for j, v in enumerate(vehicles):
         ws.write_string(row, PARAM_FIRST_VEHICLE_COL + j, v.id, f.head)
     row += 1
-    texts = [v.name for v in vehicles]
-    fit_row(ws, row, [(t, PARAM_VEHICLE_WIDTH) for t in texts])
-    write_strings(ws, row, 0, ["Vehicle name", "", "", "", "name"])
-    write_strings(ws, row, PARAM_FIRST_VEHICLE_COL, texts, f.wrap)
-    write_strings(ws, row + 1, 0, ["Inherits from", "", "", "", "inherits"])
-    write_strings(ws, row + 1, PARAM_FIRST_VEHICLE_COL, [v.parent or "" for v in vehicles])
-    row = _write_model_rows(wb, ws, f, row + 2, vehicles, names)
-    for label, field, texts in (
-        ("Fuel", "fuel", [v.fuel_name for v in vehicles]),
-        ("Fuel data source", "fuel.source", [v.fuel_source for v in vehicles]),
-    ):
-        fit_row(ws, row, [(t, PARAM_VEHICLE_WIDTH) for t in texts])
-        write_strings(ws, row, 0, [label, "", "", "", field], f.wrap)
-        write_strings(ws, row, PARAM_FIRST_VEHICLE_COL, texts, f.wrap)
-        row += 1
+    row = _write_text_row(wb, ws, f, row, ("Vehicle name", "name"), vehicles, names, state)
+    row = _write_text_row(wb, ws, f, row, ("Inherits from", "inherits"), vehicles, names, state)
+    row = _write_model_rows(wb, ws, f, row, vehicles, names, state)
+    row = _write_text_row(wb, ws, f, row, ("Fuel", "fuel"), vehicles, names, state)
+    row = _write_text_row(wb, ws, f, row, ("Fuel data source", "fuel_source"), vehicles, names,
+                          state)  # fmt: skip
     cells = _Cells(vehicles)
     for p in ALL_VEHICLE_PARAMETERS:
-        _write_parameter_row(wb, ws, f, row, p, cells, names)
+        _write_parameter_row(wb, ws, f, row, p, cells, names, state)
         row += 1
-    row = _write_constants(wb, ws, f, row + 1, result.constants)
+    row = _write_constants(wb, ws, f, row + 1, result.constants, state)
     row = _write_model_lists(wb, ws, f, row)
     ws.write_string(row, 0, "Defined names", f.head)
     row += 1
@@ -207,7 +234,7 @@ def write_parameters(wb, ws, f: Formats, result: ScenarioResult, names) -> None:
     print_setup(ws, row, max(last_col, PARAM_FIRST_VEHICLE_COL))
 
 
-def _write_constants(wb, ws, f: Formats, row: int, constants: dict[str, float]) -> int:
+def _write_constants(wb, ws, f: Formats, row: int, constants: dict[str, float], state) -> int:
     """The scenario constants, each a defined name of its own; returns the row after a gap."""
     ws.write_string(row, 0, "Scenario constants", f.head)
     ws.write_string(row, PARAM_FIRST_VEHICLE_COL, "value", f.head)
@@ -220,6 +247,7 @@ def _write_constants(wb, ws, f: Formats, row: int, constants: dict[str, float]) 
         rule = number_rule(row, col, p.limit, p.symbol, f"{p.label} {p.symbol}", _equation_text(p))
         ws.data_validation(row, col, row, col, rule)
         wb.define_name(p.name, f"=Parameters!${letter}${row + 1}")
+        state.add(p.name, "constant", "value", value, parameter=p.name)
         row += 1
     return row + 1
 

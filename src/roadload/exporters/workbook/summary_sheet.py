@@ -165,7 +165,7 @@ class _Placed:
         return first + n_records + 1
 
 
-def _write_figures(ws, f: Formats, row: int, names, n_lead, record, placed, i) -> None:
+def _write_figures(ws, f: Formats, row: int, names, n_lead, record, placed, i, on_ref) -> None:
     """The figures of one row of a table: references as values, the rest as formulas."""
     lead_values, plan, rows, figures = record
     cells = {n: c for (k, n), c in placed.cells.items() if k == i}
@@ -179,6 +179,8 @@ def _write_figures(ws, f: Formats, row: int, names, n_lead, record, placed, i) -
         if name in REFERENCE_INPUTS:
             if value is not None and math.isfinite(value):
                 ws.write_number(row, col, float(value), f.input)
+                if on_ref is not None:
+                    on_ref(plan, name, row, col, value)
                 rule = _reference_rule(name, row, col)
                 if rule:
                     ws.data_validation(row, col, row, col, rule)
@@ -201,14 +203,14 @@ def _write_lead(ws, f: Formats, row: int, lead, lead_values) -> None:
             ws.write_number(row, j, float(value))
 
 
-def _write_table(ws, f: Formats, row, title, lead, names, records, placed) -> int:
+def _write_table(ws, f: Formats, row, title, lead, names, records, placed, on_ref=None) -> int:
     """One table of the Summary sheet (laid out by ``placed``); returns the row after it."""
     ws.write_string(row, 0, title, f.bold)
     _write_heads(ws, f, row + 1, [(n, lab, u, "") for n, lab, u in lead] + _field_heads(names))
     row += 1 + HEAD_ROWS
     for i, record in enumerate(records):
         _write_lead(ws, f, row, lead, record[0])
-        _write_figures(ws, f, row, names, len(lead), record, placed, i)
+        _write_figures(ws, f, row, names, len(lead), record, placed, i, on_ref)
         row += 1
     return row + 1
 
@@ -311,7 +313,9 @@ def _records(result: ScenarioResult, plans: list[DataSheet]):
     return records, phase_records
 
 
-def write_summary(wb, ws, f: Formats, result: ScenarioResult, plans: list[DataSheet]) -> dict:
+def write_summary(
+    wb, ws, f: Formats, result: ScenarioResult, plans: list[DataSheet], on_ref=None
+) -> dict:
     """The Summary sheet: the headline and its chart, then a table per group and phase.
 
     Returns the cell of every per-cycle figure, {(vehicle, cycle, field): "Summary!$X$n"}.
@@ -355,7 +359,8 @@ def write_summary(wb, ws, f: Formats, result: ScenarioResult, plans: list[DataSh
     _add_chart(wb, ws, 3 + 1 + HEAD_ROWS, len(records), headline, chart_col)
     row = start
     for title, names in groups:
-        row = _write_table(ws, f, row, f"Per cycle: {title.lower()}", LEAD, names, records, placed)
+        title = f"Per cycle: {title.lower()}"
+        row = _write_table(ws, f, row, title, LEAD, names, records, placed, on_ref)
     for title, names in phase_groups:
         row = _write_table(
             ws,
