@@ -430,3 +430,27 @@ def test_the_source_sheet_marks_an_input_workbook(tmp_path):
     assert wb["roadload"].sheet_state == "veryHidden"
     assert wb["Lists"].sheet_state == "hidden"
     assert wb.active.title == "About"
+
+
+def test_a_required_value_left_out_is_put_on_its_empty_cell(tmp_path):
+    def edit(wb):
+        wb["Vehicles"]["G6"] = None  # engine_efficiency
+        put(wb["Vehicles"], 6, fuel="custom", fuel_density_kg_m3=800)
+
+    missing = "required field is missing"
+    assert problems(edited(tmp_path, edit)) == [
+        ("Vehicles!G6 (engine_efficiency)", missing),
+        ("Vehicles!L6 (gcv_mj_kg)", missing),
+        # the variant based on it lacks them too: on its own (empty) cells
+        ("Vehicles!G7 (engine_efficiency)", missing),
+        ("Vehicles!L7 (gcv_mj_kg)", missing),
+    ]
+
+
+def test_a_variant_keeps_its_bases_custom_fuel(tmp_path):
+    def edit(wb):
+        put(wb["Vehicles"], 6, fuel="custom", fuel_density_kg_m3=800, gcv_mj_kg=44)
+        put(wb["Vehicles"], 7, gcv_mj_kg=43)
+
+    fuel = read(edited(tmp_path, edit)).vehicles[1].fuel
+    assert (fuel.name, fuel.density_kg_m3, fuel.gcv_mj_kg) == ("custom", 800, 43)

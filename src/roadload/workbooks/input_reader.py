@@ -20,6 +20,7 @@ from typing import Any
 from .. import models
 from ..cycles import Phase, builtin_names, canonical_name, cycle_from_frame
 from ..errors import CycleError
+from ..exporters.workbook.layout import SOURCE_SHEET
 from ..fuels import BUILTIN_FUELS
 from ..scenario import user_cycle_title
 from .located import Described, number_problem, unit_words
@@ -44,6 +45,8 @@ _BAD = object()
 """A cell's value that was refused (its problem is already noted)."""
 _CYCLE_UNITS = {"time_s": "s", "speed_kmh": "km/h", "speed_m_s": "m/s", "speed_mph": "mph"}
 _PHASE = re.compile(r"^(?P<name>.+?)\s+(?P<start>\d+(?:\.\d*)?)\s*-\s*(?P<end>\d+(?:\.\d*)?)$")
+TEMPLATE_SHEETS = {*REQUIRED_SHEETS, "About", "Lists", SOURCE_SHEET}
+"""Sheets a Cycles row cannot name as a user cycle."""
 _ASPECT_WORDS = {"rolling_resistance": "rolling-resistance", "rotating_masses": "rotating-mass"}
 
 
@@ -82,6 +85,8 @@ class _Reader:
         self.path = path
         self.problems: list[tuple[str | None, str]] = []
         self.locations: dict[str, str] = {}
+        self.columns: dict[str, dict[str, int]] = {}
+        """Each table sheet's columns: key -> 0-based column."""
 
     def problem(self, where: str | None, message: str) -> None:
         self.problems.append((where, message))
@@ -127,7 +132,7 @@ class _Reader:
             try:
                 (dest_sheet, ref), *more = list(dn.destinations) if dn else [(None, "")]
                 letter, row = coordinate_from_string(ref.replace("$", ""))
-            except (ValueError, TypeError):
+            except Exception:  # a name that is #REF!, a range, or not a cell reference
                 dest_sheet, more = None, ()
             if rows is None:
                 continue
@@ -179,8 +184,8 @@ class _Reader:
                 )
         return keys, bad
 
-    def table(self, table: Table) -> list[dict[str, _Cell]]:
-        """The table's rows with something in them: key -> cell."""
+    def table(self, table: Table) -> list[tuple[int, dict[str, _Cell]]]:
+        """The table's rows with something in them: (row number, key -> cell)."""
         rows = self.rows(table.sheet)
         if rows is None:
             return []
@@ -194,6 +199,7 @@ class _Reader:
             )
             return []
         keys, bad = self._keys(table, rows[head], head)
+        self.columns[table.sheet] = {key: c for c, key in keys.items()}
         out = []
         for r in range(head + 1, len(rows)):
             cells = {}
@@ -206,8 +212,17 @@ class _Reader:
                     continue
                 cells[keys[c]] = _Cell(v, f"{where} ({keys[c]})")
             if cells:
-                out.append(cells)
+                out.append((r + 1, cells))
         return out
+
+    def empty_cells(self, table: Table, row: int, prefix: str, path=lambda c: c.key) -> None:
+        """Locate each column's field at this row's cell, given or not (a required field
+        left out is put on its empty cell; a given one is located again where it is read)."""
+        at = self.columns.get(table.sheet, {})
+        for c in table.columns:
+            if c.key in at:
+                cell = f"{table.sheet}!{_letter(at[c.key])}{row} ({c.key})"
+                self.locations[f"{prefix}.{path(c)}"] = cell
 
     def plain(self, table: Table, cells: dict[str, _Cell], prefix: str, skip=()) -> dict:
         """A row's cells as a mapping by key (numbers checked as numbers), located."""
@@ -270,7 +285,9 @@ class _Reader:
                 VEHICLES.sheet,
                 f"no vehicle: describe at least one, a row from row {FIRST_DATA_ROW} on",
             )
-        owns = [self._vehicle_row(cells, i) for i, cells in enumerate(rows)]
+        for i, (row, _) in enumerate(rows):
+            self.empty_cells(VEHICLES, row, f"vehicles[{i}]", _vehicle_path)
+        owns = [self._vehicle_row(cells, i) for i, (_, cells) in enumerate(rows)]
         chains = _Chains(owns)
         return [self._vehicle(i, own, chains) for i, own in enumerate(owns)]
 
@@ -315,6 +332,13 @@ class _Chains:
 GROUPS = tuple(dict.fromkeys(c.group for c in VEHICLES.columns if c.group))
 """The vehicle's keys that hold a mapping: fuel, road_load and the models' aspects."""
 FIRST_DATA_ROW = 6
+
+
+def _vehicle_path(c: Column) -> str:
+    """A vehicle column's field path below the vehicle (``rolling_resistance.mu_s``)."""
+    if c.key in SELECTOR_TAGS:
+        return c.key
+    return f"{c.group}.{c.leaf}" if c.group else c.key
 
 
 def _aspect(group: str) -> str:
@@ -457,7 +481,8 @@ def _user_cycle(rd: _Reader, sheet: str, cells: dict[str, _Cell]):
 
 def _cycles(rd: _Reader) -> list:
     out = []
-    for i, cells in enumerate(rd.table(CYCLES)):
+    rows = rd.table(CYCLES)
+    for i, (_, cells) in enumerate(rows):
         cell = cells.get("cycle")
         rd.located(f"cycles[{i}]", cell or next(iter(cells.values())))
         if cell is None:
@@ -469,7 +494,7 @@ def _cycles(rd: _Reader) -> list:
         name = rd.value(cell)
         if name is _BAD:
             continue
-        if name in rd.wb.sheetnames and name not in REQUIRED_SHEETS:
+        if name in rd.wb.sheetnames and name not in TEMPLATE_SHEETS:
             out.append(_user_cycle(rd, name, cells))
         elif canonical_name(name):
             for key in ("name", "title", "phases"):
@@ -485,7 +510,7 @@ def _cycles(rd: _Reader) -> list:
                 f"{name!r} is neither a built-in cycle ({', '.join(builtin_names())}) nor a "
                 f"sheet of this workbook",
             )
-    if not out and CYCLES.sheet in rd.wb.sheetnames and not rd.problems:
+    if not rows and CYCLES.sheet in rd.wb.sheetnames:
         rd.problem(
             CYCLES.sheet,
             f"no cycle: give at least one, a row from row {FIRST_DATA_ROW} on",
@@ -498,7 +523,8 @@ def _cycles(rd: _Reader) -> list:
 
 def _references(rd: _Reader) -> list[dict]:
     out = []
-    for i, cells in enumerate(rd.table(REFERENCES)):
+    for i, (row, cells) in enumerate(rd.table(REFERENCES)):
+        rd.empty_cells(REFERENCES, row, f"references[{i}]")
         rd.located(f"references[{i}]", cells.get("vehicle") or next(iter(cells.values())))
         out.append(rd.plain(REFERENCES, cells, f"references[{i}]"))
     return out
@@ -598,7 +624,7 @@ def _solve_numbers(rd: _Reader, study: dict, cells: dict[str, _Cell], prefix: st
 
 
 def _studies(rd: _Reader) -> list[dict]:
-    studies = [_study(rd, i, cells) for i, cells in enumerate(rd.table(STUDIES))]
+    studies = [_study(rd, i, cells) for i, (_, cells) in enumerate(rd.table(STUDIES))]
     return [s for s in studies if s is not None]
 
 

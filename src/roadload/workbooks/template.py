@@ -342,7 +342,7 @@ EXAMPLE = {
         "scenario": "paper-example",
         "title": "The paper's reference car (Table 1) and a heavier variant",
         "description": "An example input workbook: change the yellow cells, then run "
-        "'roadload report FILE.xlsx'.",
+        "'report FILE.xlsx'.",
     },
     "Vehicles": [
         {
@@ -393,7 +393,7 @@ ABOUT = (
     "roadload input workbook",
     "",
     "Describe vehicles, drive cycles and studies here, without YAML; then run",
-    "    roadload report FILE.xlsx",
+    "    report FILE.xlsx",
     "which reads this workbook as a scenario and writes the reports.",
     "",
     "Yellow cells are inputs. An empty cell is not given: the default applies (each",
@@ -465,7 +465,8 @@ def _rule(c: Column, col: int) -> dict:
     """The data validation of a column's input cells."""
     title = c.key[:32]
     if c.kind == "number" and c.limit is not None:
-        return number_rule(FIRST_ROW, col, c.limit, title, c.label.split(" [")[0], c.empty)
+        quantity = c.label.split(" [")[0]
+        return number_rule(FIRST_ROW, col, c.limit, title, quantity, c.empty.rstrip("."))
     if c.kind == "choice":
         rule = list_rule(c.choices, title, c.help)
         rule["error_title"] = f"{c.key}: not in the list"[:32]
