@@ -454,3 +454,53 @@ def test_a_variant_keeps_its_bases_custom_fuel(tmp_path):
 
     fuel = read(edited(tmp_path, edit)).vehicles[1].fuel
     assert (fuel.name, fuel.density_kg_m3, fuel.gcv_mj_kg) == ("custom", 800, 43)
+
+
+def test_schema_problems_of_cycles_constants_and_the_scenario_are_put_on_cells(tmp_path):
+    def edit(wb):
+        wb["Scenario"]["B3"] = None
+        wb["Constants"]["B3"] = 1000
+        put(wb["Cycles"], 8, cycle="nedc")
+
+    got = problems(edited(tmp_path, edit))
+    where = [w for w, _ in got]
+    assert where[:2] == ["Scenario!B3 (scenario_id)", "Constants!B3 (g_m_s2)"]
+    assert got[0][1] == "required field is missing"
+    with pytest.raises(ScenarioError) as err:
+        read(edited(tmp_path / "b", lambda wb: put(wb["Cycles"], 8, cycle="nedc")))
+    assert err.value.problems[0][0].startswith("Cycles!A8 (cycle)")
+
+
+def test_cycle_rows_that_cannot_be_read(tmp_path):
+    def edit(wb):
+        put(wb["Cycles"], 6, title="my title")
+        put(wb["Cycles"], 8, cycle="cycle_example", phases="town 0 to 30")
+        put(wb["Cycles"], 9, cycle="nowhere")
+
+    names = "artemis_motorway_130, artemis_motorway_150, artemis_rural, artemis_urban, ftp75, "
+    assert problems(edited(tmp_path, edit)) == [
+        (
+            "Cycles!C6 (title)",
+            "applies to a user cycle (a sheet) only; a built-in cycle has its own",
+        ),
+        (
+            "Cycles!D8 (phases)",
+            "phase 'town 0 to 30' is not NAME START-END in seconds; give e.g. "
+            "'town 0-300; road 300-600'",
+        ),
+        (
+            "Cycles!A9 (cycle)",
+            f"'nowhere' is neither a built-in cycle ({names}hwfet, nedc, udds, us06, "
+            "wltc_class3b) nor a sheet of this workbook",
+        ),
+    ]
+
+
+def test_the_example_user_cycle_runs_with_its_phases(tmp_path):
+    def edit(wb):
+        put(wb["Cycles"], 8, cycle="cycle_example", name="demo", phases="up 0-20; on 20-60")
+
+    cycle = read(edited(tmp_path, edit)).cycles[2]
+    assert cycle.name == "demo" and [p.name for p in cycle.phases] == ["up", "on"]
+    assert cycle.source == "workbook in.xlsx, sheet 'cycle_example'"
+    assert cycle.title == "User cycle from in.xlsx, sheet cycle_example"

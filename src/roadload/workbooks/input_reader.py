@@ -121,7 +121,7 @@ class _Reader:
 
     # -- sheets ------------------------------------------------------------------
 
-    def entries(self, sheet: str, entries: tuple[Entry, ...]) -> dict[str, Any]:
+    def entries(self, sheet: str, entries: tuple[Entry, ...], prefix: str = "") -> dict:
         """The Scenario or Constants sheet's values by key, their cells by defined name."""
         from openpyxl.utils.cell import column_index_from_string, coordinate_from_string
 
@@ -145,12 +145,13 @@ class _Reader:
                 continue
             col = column_index_from_string(letter) - 1
             value = rows[row - 1][col] if row <= len(rows) and col < len(rows[row - 1]) else None
+            cell = _Cell(value, f"{sheet}!{letter}{row} ({e.name})")
+            self.located(prefix + e.key, cell)
             if _empty(value):
                 continue
-            cell = _Cell(value, f"{sheet}!{letter}{row} ({e.name})")
             got = self.value(cell, "number" if e.limit else "text", e.unit or "-")
             if got is not _BAD:
-                out[e.key] = (got, cell)
+                out[e.key] = got
         return out
 
     def _keys(self, table: Table, row: tuple, r: int) -> tuple[dict[int, str], set[int]]:
@@ -648,18 +649,13 @@ def read_input_workbook(wb, path: Path, texts: dict[str, str]) -> Described:
             )
     mapping: dict[str, Any] = {}
     scenario = rd.entries("Scenario", SCENARIO_ENTRIES)
-    for key in ("scenario", "title", "description"):
-        if key in scenario:
-            mapping[key] = scenario[key][0]
-    rd.locations |= {k: cell.where for k, (_, cell) in scenario.items()}
+    mapping |= {k: scenario[k] for k in ("scenario", "title", "description") if k in scenario}
     rd.locations |= {"cycles": CYCLES.sheet, "vehicles": VEHICLES.sheet}
     mapping["cycles"] = _cycles(rd)
-    constants = rd.entries("Constants", CONSTANT_ENTRIES)
-    mapping["constants"] = {k: value for k, (value, _) in constants.items()}
-    rd.locations |= {f"constants.{k}": cell.where for k, (_, cell) in constants.items()}
+    mapping["constants"] = rd.entries("Constants", CONSTANT_ENTRIES, "constants.")
     mapping["vehicles"] = rd.vehicles()
     mapping["references"] = _references(rd)
     if "baseline" in scenario:
-        mapping["baseline"] = scenario["baseline"][0]
+        mapping["baseline"] = scenario["baseline"]
     mapping["studies"] = _studies(rd)
     return Described(mapping, rd.locations, rd.problems)
