@@ -504,3 +504,10 @@ def test_the_example_user_cycle_runs_with_its_phases(tmp_path):
     assert cycle.name == "demo" and [p.name for p in cycle.phases] == ["up", "on"]
     assert cycle.source == "workbook in.xlsx, sheet 'cycle_example'"
     assert cycle.title == "User cycle from in.xlsx, sheet cycle_example"
+
+
+def test_the_baseline_is_chosen_among_the_vehicles(tmp_path, template):
+    dv = next(d for d in template["Scenario"].data_validations.dataValidation if "B6" in d.sqref)
+    assert (dv.type, dv.formula1) == ("list", "vehicle_ids")
+    path = edited(tmp_path, lambda wb: wb["Scenario"].cell(6, 2, "ref-1400"))
+    assert read(path).baseline == "ref-1400"

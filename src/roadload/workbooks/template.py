@@ -96,6 +96,8 @@ class Entry:
     """The value cell's defined name."""
     unit: str = ""
     limit: Limit | None = None
+    choices: str | None = None
+    """The defined name of its dropdown's list."""
 
 
 # -- the vehicles' columns, from the registry ----------------------------------------
@@ -315,6 +317,7 @@ SCENARIO_ENTRIES = (
         "Baseline vehicle",
         "The vehicle the others are compared with; empty: the first.",
         "scenario_baseline",
+        choices="vehicle_ids",
     ),
 )
 CONSTANT_ENTRIES = tuple(
@@ -521,6 +524,8 @@ def _entries(wb, sheet: str, entries: tuple[Entry, ...], values: dict, f: dict) 
         wb.define_name(e.name, f"={sheet}!$B${row + 1}")
         if e.limit is not None:
             ws.data_validation(row, 1, row, 1, number_rule(row, 1, e.limit, e.key, e.label, ""))
+        elif e.choices:
+            ws.data_validation(row, 1, row, 1, list_rule(e.choices, e.key, e.help))
     ws.set_column(0, 0, 30)
     ws.set_column(1, 1, 40)
     ws.set_column(2, 2, 80)
