@@ -435,7 +435,8 @@ def test_sheet_names_valid_and_unique(written):
     wb = openpyxl.load_workbook(path, read_only=True)
     titles = wb.sheetnames
     wb.close()
-    assert len(titles) == 3 + len(result.tables)
+    # Summary, Parameters, About, a sheet per table, and the (very hidden) source sheet last
+    assert len(titles) == 3 + len(result.tables) + 1 and titles[-1] == "roadload"
     assert len({t.casefold() for t in titles}) == len(titles)
     for t in titles:
         assert 0 < len(t) <= 31 and not re.search(r"[\[\]:*?/\\]", t), t
@@ -490,7 +491,8 @@ def test_layout_formats_and_print_setup(written):
         assert ws.cell(row=5, column=j + 1).value == (col.equation or None)
         is_formula = isinstance(c.value, str) and c.value.startswith("=")
         assert is_formula == (col.formula is not None or col.model is not None), col.name
-    for title in wb.sheetnames:
+    assert wb["roadload"].sheet_state == "veryHidden"  # the source sheet: not for people
+    for title in wb.sheetnames[:-1]:
         sheet = wb[title]
         assert sheet.page_setup.orientation == "landscape", title
         assert sheet.sheet_properties.pageSetUpPr.fitToPage, title

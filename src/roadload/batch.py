@@ -24,7 +24,8 @@ from .formats import BY_NAME, FORMATS
 from .naming import output_key
 from .report import preflight, write_report
 from .run import run_scenario
-from .scenario import Scenario, load_scenario
+from .scenario import Scenario
+from .workbooks import read_scenario
 from .yamlio import load_yaml_file
 
 StageCallback = Callable[[int, str], None]
@@ -125,7 +126,7 @@ def admit(outcome: Outcome, options: BatchOptions) -> Scenario | None:
     before any work); the scenario, or None when ``--strict`` refuses it. Raises a
     :class:`RoadloadError` for bad input."""
     path = outcome.path
-    scenario = load_scenario(path)
+    scenario = read_scenario(path)
     outcome.scenario_id = scenario.id
     outcome.facts = [format_facts(name, f) for name, f in scenario.cycle_facts.items()]
     warnings = scenario.warnings

@@ -59,8 +59,9 @@ from .output import atomic_write_bytes
 from .report import build_files, commit_files, open_report_folder, scenario_context
 from .reportdir import ReportFolder
 from .run import run_scenario
-from .scenario import Scenario, load_scenario
+from .scenario import Scenario
 from .studies import sweep
+from .workbooks import read_scenario
 
 INSTALL_HINT = "pip install 'roadload[cluster]'"
 CONNECT_TIMEOUT_S = 10.0
@@ -208,7 +209,7 @@ def run_task(
                     f"{given}: not found on the worker {_worker_address()} (in {cwd}); the "
                     "inputs must be on a file system the workers share, at the same paths"
                 )
-            scenario = load_scenario(given)
+            scenario = read_scenario(given)
             _check_inputs(scenario, given, digests)
             return run_scenario(scenario)
     except Exception as exc:

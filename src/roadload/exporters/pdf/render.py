@@ -87,9 +87,15 @@ def attachments(result: ScenarioResult, context: dict) -> list[Embedded]:
     for item in context["inputs"]:
         role = roles.get(_key(item["path"]), INPUT_FILE)
         out.append(Embedded(item["file"], Path(item["path"]).read_bytes(), role, "Source"))
+    path = result.scenario.path
     if not out:  # a scenario parsed from text, not read from a file
         name = f"{safe_name(result.scenario.id)}.yaml"
         out.append(Embedded(name, result.scenario.text.encode("utf-8"), SCENARIO_FILE, "Source"))
+    elif path is not None and path.suffix.lower() == ".xlsx":
+        # a workbook's scenario as roadload read it, for a reader without Excel
+        name = f"{path.stem}.as-read.yaml"
+        role = f"the scenario as read from {path.name}"
+        out.append(Embedded(name, result.scenario.text.encode("utf-8"), role, "Source"))
     for name, df, what in (
         ("summary.csv", result.summary, "summary per cycle"),
         ("summary_phases.csv", result.phases, "summary per phase"),

@@ -13,7 +13,7 @@ from ...columns import COLUMNS
 from ...errors import ExportError
 from ...models import ALL_VEHICLE_PARAMETERS, CONSTANT_PARAMETERS
 
-FIXED_SHEETS = ("Summary", "Parameters", "About", "Studies")
+FIXED_SHEETS = ("Summary", "Parameters", "About", "Studies", "roadload")
 """Sheet names the exporter uses itself; vehicle x cycle sheets never take them."""
 SHEET_NAME_MAX = 31
 _SHEET_BAD = re.compile(r"[\[\]:*?/\\\x00-\x1f\x7f]")
@@ -153,7 +153,7 @@ def defined_names(vehicle_ids: Sequence[str]) -> dict[str, dict[str, str]]:
 
 # -- the source sheet: what a workbook was written from (read back by roadload.workbooks)
 
-SOURCE_SHEET = "roadload"
+SOURCE_SHEET = FIXED_SHEETS[-1]
 """The (very hidden) sheet that says a workbook is roadload's and holds what it was
 written from: its kind, format version and the scenario, as text cells."""
 SOURCE_MARKER = "roadload workbook"
