@@ -24,7 +24,8 @@ EXIT_STUDY_FAILED = 3
 EXIT_INTERRUPTED = 130
 """Stopped by Ctrl-C (128 + SIGINT); nothing partial is left."""
 
-SCENARIO_SUFFIXES = (".yaml", ".yml")
+SCENARIO_SUFFIXES = (".yaml", ".yml", ".xlsx")
+"""What a folder given as SCENARIO contributes: its YAML scenarios and roadload workbooks."""
 
 
 def stderr_is_terminal() -> bool:
@@ -33,14 +34,66 @@ def stderr_is_terminal() -> bool:
 
 
 def expand_paths(paths: tuple[str, ...]) -> list[Path]:
-    """Files as given; folders become their *.yaml/*.yml files, sorted."""
+    """Files as given; folders become their *.yaml/*.yml/*.xlsx files, sorted (a workbook
+    whose name starts with ``~$`` is Excel's lock file of an open one, not a scenario)."""
     out: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():
-            out.extend(sorted(f for f in p.iterdir() if f.suffix.lower() in SCENARIO_SUFFIXES))
+            out.extend(
+                sorted(
+                    f
+                    for f in p.iterdir()
+                    if f.suffix.lower() in SCENARIO_SUFFIXES and not f.name.startswith("~$")
+                )
+            )
         else:
             out.append(p)
     return list(dict.fromkeys(out))
+
+
+def _new_workbook(ctx: click.Context, _param, value):
+    if value is None or ctx.resilient_parsing:
+        return
+    from .errors import RoadloadError
+    from .workbooks.template import write_input_workbook
+
+    try:
+        path = write_input_workbook(Path(value))
+    except RoadloadError as exc:
+        click.echo(f"error: {exc}", err=True)
+        ctx.exit(EXIT_FAILED)
+    click.echo(
+        f"wrote {path}: fill in its Vehicles and Cycles sheets (yellow cells), then run "
+        f"'report {path}'",
+        err=True,
+    )
+    ctx.exit(EXIT_OK)
+
+
+def _to_yaml(files: list[Path], quiet: bool) -> int:
+    """``--to-yaml``: each workbook's scenario as YAML beside it; the exit status."""
+    from .errors import RoadloadError
+    from .workbooks import is_workbook_path
+    from .workbooks.to_yaml import write_yaml
+
+    failed = 0
+    for path in files:
+        if not is_workbook_path(path):
+            click.echo(f"error: {path}: --to-yaml reads workbooks (.xlsx), not YAML", err=True)
+            failed += 1
+            continue
+        try:
+            written = write_yaml(path)
+        except RoadloadError as exc:
+            click.echo(f"error: {exc}", err=True)
+            failed += 1
+            continue
+        if not quiet:
+            extra = f" and {len(written.cycles)} cycle file(s)" if written.cycles else ""
+            click.echo(f"{path} -> {written.yaml}{extra}", err=True)
+    if failed:
+        click.echo(f"{failed} of {len(files)} workbook(s) not converted", err=True)
+    return EXIT_FAILED if failed else EXIT_OK
 
 
 def _list_cycles(ctx: click.Context, _param, value):
@@ -68,6 +121,9 @@ def _list_cycles(ctx: click.Context, _param, value):
         "  report my.yaml -o out -f csv       only the CSV/JSON tables, under out/\n"
         "  report --check my.yaml             validate, show the cycles' facts, write nothing\n"
         "  report --list-cycles               built-in cycle names and aliases\n"
+        "  report edited.xlsx                 the reports of a workbook report wrote, as edited\n"
+        "  report --new-workbook cars.xlsx    an input workbook to describe vehicles in Excel\n"
+        "  report --to-yaml edited.xlsx       the workbook's scenario as edited.yaml, for review\n"
         "\n"
         "Each scenario is written to OUT/<scenario-id>/: summary.csv, summary_phases.csv "
         "and summary.json (per vehicle and cycle, and per phase), <vehicle>/<cycle>.csv "
@@ -142,6 +198,23 @@ def _list_cycles(ctx: click.Context, _param, value):
     help="No progress bar and no line per written scenario (errors and warnings are still "
     "printed).",
 )
+@click.option(
+    "--to-yaml",
+    is_flag=True,
+    help="Write the scenario each SCENARIO workbook describes as YAML beside it "
+    "(edited.xlsx -> edited.yaml, user cycles as edited.cycles/<cycle>.csv), validated; "
+    "no reports. An existing YAML file is replaced only if roadload wrote it.",
+)
+@click.option(
+    "--new-workbook",
+    metavar="FILE.xlsx",
+    expose_value=False,
+    is_eager=True,
+    callback=_new_workbook,
+    help="Write an empty input workbook (Vehicles, Cycles, Constants, References and Studies "
+    "sheets with dropdowns and the schema's ranges), then exit; fill it in and run "
+    "'report FILE.xlsx'. An existing file is never replaced.",
+)
 @click.option("--debug", is_flag=True, help="Print the traceback of an internal error.")
 @click.option(
     "--list-cycles",
@@ -160,10 +233,15 @@ def main(
     scheduler: str | None,
     check: bool,
     strict: bool,
+    to_yaml: bool,
     quiet: bool,
     debug: bool,
 ) -> None:
-    """Write fuel-consumption reports for SCENARIO files (YAML), or every .yaml in a folder.
+    """Write fuel-consumption reports for SCENARIO files, or for every scenario in a folder.
+
+    A SCENARIO is a YAML file, a workbook that report wrote (edited in Excel or
+    LibreOffice: its input cells are read back, validated as YAML is), or an input
+    workbook from --new-workbook.
 
     The method is the backward-facing analysis of Sustainability 2023, 15(6), 5344:
     road loads and wheel force per interval of a drive cycle, fuel from the work,
@@ -172,6 +250,8 @@ def main(
     files = expand_paths(scenarios)
     if not files:
         raise click.UsageError("no scenario files found in " + ", ".join(scenarios))
+    if to_yaml:
+        sys.exit(_to_yaml(files, quiet))
     if scheduler is not None and jobs is not None:
         raise click.UsageError(
             "-j/--jobs and --scheduler exclude each other: the cluster's workers run the scenarios"
