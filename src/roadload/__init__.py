@@ -8,6 +8,7 @@ The library API, which the ``report`` command is a thin layer over::
     result.summary                      # one row per vehicle and cycle
     result.table("ref-1200", "wltc")    # the per-interval table (aliases will do)
     scenario = roadload.parse_scenario({"scenario": "s", ...}, base_dir=".")  # a mapping
+    scenario = roadload.read_scenario("edited.xlsx")  # any scenario file: YAML or a workbook
     roadload.write_report(result, "reports")
 """
 
@@ -31,6 +32,7 @@ from .scenario import (
     parse_scenario,
 )
 from .version import __version__
+from .workbooks import read_scenario
 
 __all__ = [
     "Cycle",
@@ -50,6 +52,7 @@ __all__ = [
     "load_builtin",
     "load_scenario",
     "parse_scenario",
+    "read_scenario",
     "read_cycle_file",
     "run_scenario",
     "write_report",

@@ -9,6 +9,7 @@ cell: ``Parameters!F9 (ref_1200_mass_kg): ...`` rather than ``vehicles[0].mass_k
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from dataclasses import dataclass, field
@@ -61,11 +62,27 @@ def parse_described(described: Described, path: str | Path) -> Scenario:
     if described.problems:
         raise ScenarioError(path, described.problems)
     try:
-        return parse_scenario(described.mapping, path=path, base_dir=path.parent)
+        scenario = parse_scenario(described.mapping, path=path, base_dir=path.parent)
     except ScenarioError as err:
         raise relocated(err, path, described.locations) from None
     except CycleError as err:
         raise ScenarioError(path, [(err.where, err.message)]) from None
+    if not scenario.study_errors:
+        return scenario
+    # a study that fails validation does not stop the scenario: its failure names its cell
+    failures = [
+        dataclasses.replace(
+            f,
+            field=_place(
+                f"studies[{f.index}]" + (f".{f.field}" if f.field else ""), described.locations
+            ),  # fmt: skip
+        )
+        for f in scenario.study_errors
+    ]
+    s = scenario
+    return Scenario(
+        s.spec, list(s.cycles), s.path, s.text, s.base_dir, s.studies, failures, s.inheritance
+    )
 
 
 def number_problem(value, unit: str) -> str | None:
