@@ -508,6 +508,24 @@ def _table(wb, table: Table, rows: list[dict], f: dict) -> None:
             _write(ws, FIRST_ROW + r, col, value, f["input"])
     ws.set_row(LABEL_ROW, 45)
     ws.freeze_panes(FIRST_ROW, 1)
+    # print: landscape, the rows filled in and a few more, about ten columns a page wide,
+    # the headers and the id column on every page
+    _print(
+        ws,
+        FIRST_ROW + max(len(rows), 1) + 4,
+        len(table.columns) - 1,
+        wide=-(-len(table.columns) // 10),
+    )
+    ws.repeat_rows(TITLE_ROW, KEY_ROW)
+    ws.repeat_columns(0)
+
+
+def _print(ws, last_row: int, last_col: int, wide: int = 1) -> None:
+    """A4 landscape, ``wide`` pages wide, as many tall as needed, over the area given."""
+    ws.set_landscape()
+    ws.set_paper(9)
+    ws.fit_to_pages(wide, 0)
+    ws.print_area(0, 0, last_row, last_col)
 
 
 def _entries(wb, sheet: str, entries: tuple[Entry, ...], values: dict, f: dict) -> None:
@@ -529,6 +547,7 @@ def _entries(wb, sheet: str, entries: tuple[Entry, ...], values: dict, f: dict) 
     ws.set_column(0, 0, 30)
     ws.set_column(1, 1, 40)
     ws.set_column(2, 2, 80)
+    _print(ws, ENTRY_FIRST_ROW + len(entries), 2)
 
 
 def _about(wb, f: dict) -> None:
@@ -536,6 +555,7 @@ def _about(wb, f: dict) -> None:
     for row, line in enumerate(ABOUT):
         ws.write_string(row, 0, line, f["title"] if row == 0 else None)
     ws.set_column(0, 0, 100)
+    _print(ws, len(ABOUT), 0)
     ws.activate()
 
 
