@@ -80,6 +80,20 @@ class Cells:
         letters, number = coordinate_from_string(ref)
         return sheet, number - 1, col_index(letters) - 1
 
+    def why_missing(self, name: str) -> str:
+        """Why :meth:`locate` finds no cell for ``name``, in words for a message."""
+        dn = self.wb.defined_names.get(name)
+        if dn is None:
+            return "deleted"
+        try:
+            sheets = {sheet for sheet, _ in dn.destinations}
+        except Exception:
+            return f"pointing at {dn.attr_text} (its sheet deleted?)"
+        gone = sorted(sheets - set(self.wb.sheetnames))
+        if gone:
+            return f"pointing at the sheet {gone[0]!r}, which is missing (renamed or deleted?)"
+        return f"pointing at {dn.attr_text}, not at one cell"
+
     def value_of(self, name: str):
         """(value, where) of a defined name's cell; where is ``Sheet!A1 (name)``."""
         place = self.locate(name)

@@ -84,22 +84,20 @@ class _Reader:
     # -- reading every input cell ------------------------------------------
 
     def read_cells(self) -> None:
-        missing = []
+        missing: dict[str, list[str]] = {}
         for e in self.entries:
             value, where = self.cells.value_of(e["name"])
             if where is None:
-                missing.append(e["name"])
+                missing.setdefault(self.cells.why_missing(e["name"]), []).append(e["name"])
                 continue
             self.now[e["name"]] = (kind_of(value), value, where)
-        if missing:
-            shown = ", ".join(missing[:8]) + (
-                f" and {len(missing) - 8} more" if len(missing) > 8 else ""
-            )
+        for why, names in missing.items():
+            shown = ", ".join(names[:6]) + (f" and {len(names) - 6} more" if len(names) > 6 else "")
             self.problem(
                 None,
-                f"the defined name(s) {shown} are missing or no longer point at one cell (deleted, "
-                "or their sheet renamed or deleted?): roadload reads each input by its defined "
-                "name; undo the change, or write the workbook again with report",
+                f"the defined name{'s' if len(names) > 1 else ''} {shown} "
+                f"{'are' if len(names) > 1 else 'is'} {why}: roadload reads each input by its "
+                "defined name; undo the change, or write the workbook again with report",
             )
 
     def state(self, e: dict) -> tuple[str, object] | None:
