@@ -6,6 +6,7 @@ import gc
 import json
 import math
 import multiprocessing
+from collections import OrderedDict
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -30,15 +31,40 @@ def _quoted(text: str) -> str:
     return text
 
 
+FORMATTED_CACHE_CELLS = 250_000
+"""Cells of formatted float columns kept for reuse (about 15 MB): a column whose values
+another table already had (the cycle's time, speed, distance, grade... are the same for
+every vehicle on it; so is most of a variant's table) is formatted once."""
+_FORMATTED: OrderedDict[bytes, list[str]] = OrderedDict()
+_FORMATTED_CELLS = [0]
+
+
+def _float_cells(values: np.ndarray) -> list[str]:
+    """The cells of a float column, from the cache when the same values were formatted."""
+    key = values.tobytes()  # equal bytes, equal floats: the same text (a dict checks equality)
+    cells = _FORMATTED.get(key)
+    if cells is not None:
+        _FORMATTED.move_to_end(key)
+        return cells
+    if not np.isnan(values).any():
+        cells = list(map(repr, values.tolist()))  # map: no per-cell test (2x faster)
+    else:  # NaN is an empty cell
+        cells = ["" if v != v else repr(v) for v in values.tolist()]
+    if values.size <= FORMATTED_CACHE_CELLS // 8:
+        _FORMATTED[key] = cells
+        _FORMATTED_CELLS[0] += values.size
+        while _FORMATTED_CELLS[0] > FORMATTED_CACHE_CELLS:
+            _, old = _FORMATTED.popitem(last=False)
+            _FORMATTED_CELLS[0] -= len(old)
+    return cells
+
+
 def _cells(column: pd.Series) -> list[str] | None:
     """A column's cells as ``DataFrame.to_csv`` writes them, or None for a dtype not handled."""
     kind = column.dtype.kind
     if kind == "f":
-        # numpy's and Python's shortest round-trip forms agree; NaN is an empty cell
-        values = column.to_numpy()
-        if not np.isnan(values).any():
-            return list(map(repr, values.tolist()))  # map: no per-cell test (2x faster)
-        return ["" if v != v else repr(v) for v in values.tolist()]
+        # numpy's and Python's shortest round-trip forms agree
+        return _float_cells(np.ascontiguousarray(column.to_numpy(dtype=np.float64)))
     if kind in "iu":
         return list(map(repr, column.to_numpy().tolist()))
     if isinstance(column.dtype, pd.CategoricalDtype):
