@@ -156,3 +156,22 @@ def test_tables_written_by_forked_workers_are_the_same_bytes(tmp_path, monkeypat
     assert len(one) == 8
     assert tree(tmp_path / "two") == one
     assert tree(tmp_path / "three") == one
+
+
+def test_a_column_formatted_before_is_reused_and_the_cache_stays_bounded(monkeypatch):
+    from roadload.exporters import tables
+
+    monkeypatch.setattr(tables, "_FORMATTED", tables.OrderedDict())
+    monkeypatch.setattr(tables, "_FORMATTED_CELLS", [0])
+    shared = np.array([0.1, np.nan, 1 / 3, -0.0, 1e300])
+    a = pd.DataFrame({"x": shared, "y": [1.0, 2.0, 3.0, 4.0, 5.0]})
+    b = pd.DataFrame({"x": shared.copy(), "y": [0.0, 0.0, 0.0, 0.0, 0.0]})
+    c = pd.DataFrame({"x": np.array([0.1, np.nan, 1 / 3, 0.0, 1e300]), "y": shared})
+    for df in (a, b, c, a):  # -0.0 and 0.0 differ in bytes and in text
+        assert csv_text(df) == df.to_csv(index=False, lineterminator="\n")
+    assert tables._FORMATTED_CELLS[0] == sum(len(v) for v in tables._FORMATTED.values()) == 20
+    monkeypatch.setattr(tables, "FORMATTED_CACHE_CELLS", 80)
+    for k in range(40):  # more distinct columns than the cache holds
+        df = pd.DataFrame({"x": np.arange(10.0) + k, "y": np.arange(10.0) - k})
+        assert csv_text(df) == df.to_csv(index=False, lineterminator="\n")
+    assert tables._FORMATTED_CELLS[0] <= 80
