@@ -25,7 +25,7 @@ from .naming import output_key
 from .report import preflight, write_report
 from .run import run_scenario
 from .scenario import Scenario
-from .workbooks import read_scenario
+from .workbooks import is_workbook_path, read_scenario
 from .yamlio import load_yaml_file
 
 StageCallback = Callable[[int, str], None]
@@ -192,6 +192,11 @@ def _process(outcome: Outcome, options: BatchOptions, stage: Callable[[str], Non
 
 def _peek(path: Path) -> tuple[str | None, float]:
     """A scenario file's id and a guess of its cost (vehicles x cycles), read cheaply."""
+    if is_workbook_path(path):  # its id is known once read; its size is the guess
+        try:
+            return None, path.stat().st_size / 100_000
+        except OSError:
+            return None, 0.0
     try:
         raw = load_yaml_file(path)
     except Exception:  # a guess only: the scenario's own run reports what is wrong
