@@ -82,3 +82,18 @@ def test_to_yaml_reads_workbooks_only(tmp_path):
         f"error: {SCENARIOS / 'paper_table1.yaml'}: --to-yaml reads workbooks (.xlsx), not YAML\n"
         "1 of 1 workbook(s) not converted\n"
     )
+
+
+def test_two_workbooks_of_one_scenario_in_a_batch_write_its_folder_once(tmp_path):
+    import shutil
+
+    a, b = tmp_path / "a.xlsx", tmp_path / "b.xlsx"
+    shutil.copy(EXAMPLE, a)
+    shutil.copy(EXAMPLE, b)
+    result = run(a, b, "-o", tmp_path / "out", "-f", "csv", "-q")
+    assert result.exit_code == 1
+    assert (
+        f"error: {b}: scenario: id 'paper-example' writes the same folder as {a} in this run; "
+        "not written\n"
+    ) in result.stderr
+    assert (tmp_path / "out" / "paper-example" / "summary.csv").is_file()

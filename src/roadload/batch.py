@@ -25,7 +25,7 @@ from .naming import output_key
 from .report import preflight, write_report
 from .run import run_scenario
 from .scenario import Scenario
-from .workbooks import is_workbook_path, read_scenario
+from .workbooks import is_workbook_path, peek_id, read_scenario
 from .yamlio import load_yaml_file
 
 StageCallback = Callable[[int, str], None]
@@ -192,9 +192,9 @@ def _process(outcome: Outcome, options: BatchOptions, stage: Callable[[str], Non
 
 def _peek(path: Path) -> tuple[str | None, float]:
     """A scenario file's id and a guess of its cost (vehicles x cycles), read cheaply."""
-    if is_workbook_path(path):  # its id is known once read; its size is the guess
+    if is_workbook_path(path):  # the id from its source sheet; its size is the guess of cost
         try:
-            return None, path.stat().st_size / 100_000
+            return peek_id(path), path.stat().st_size / 100_000
         except OSError:
             return None, 0.0
     try:

@@ -55,4 +55,36 @@ def read_scenario(path: str | Path) -> Scenario:
     return read_workbook(path) if is_workbook_path(path) else load_scenario(path)
 
 
-__all__ = ["Described", "describe_workbook", "is_workbook_path", "read_scenario", "read_workbook"]
+def peek_id(path: str | Path) -> str | None:
+    """The scenario id a roadload workbook gives, read cheaply (None: not known)."""
+    import yaml
+
+    from .cells import Cells
+
+    try:
+        wb = open_workbook(path)
+    except Exception:  # a guess only: reading the workbook reports what is wrong
+        return None
+    try:
+        kind, texts = read_source(wb, Path(path))
+        if kind == KIND_REPORT:
+            head = texts.get("scenario", "")
+            raw = yaml.safe_load(head)
+            sid = raw.get("scenario") if isinstance(raw, dict) else None
+        else:
+            sid, _ = Cells(wb, Path(path)).value_of("scenario_id")
+        return sid if isinstance(sid, str) else None
+    except Exception:
+        return None
+    finally:
+        wb.close()
+
+
+__all__ = [
+    "Described",
+    "describe_workbook",
+    "is_workbook_path",
+    "peek_id",
+    "read_scenario",
+    "read_workbook",
+]
