@@ -59,6 +59,12 @@ HOW_TO_USE = (
     "A variant that inherits from another vehicle shows the parameters it takes from it "
     "as formulas of the parent's cells (grey): change the base car's C_D and its variants "
     "follow. Its own values (orange edge) are inputs.",
+    "To get the reports (PDF, CSV, a new workbook) of what you changed: save the workbook "
+    "under a new name outside its report folder and run 'report edited.xlsx'. roadload reads "
+    "back the yellow and blue cells of the Parameters sheet, the reference values of the "
+    "Summary and the samples of the user cycles' sheets (change them alike on every sheet of "
+    "the cycle), checks them as it checks a scenario file, and names the cell of anything it "
+    "cannot read. 'report --to-yaml edited.xlsx' writes the edited scenario as YAML.",
     "Every formula cell also stores the value roadload computed, for readers that do not "
     "recalculate. The Studies sheet, when present, holds " + VALUE_NOTE + ".",
     "Printing gives the Summary fitted to the width of A4 landscape with its header rows "

@@ -28,6 +28,9 @@ class Formats:
         self.sub = wb.add_format({"italic": True, "font_color": "#555555"})
         self.wrap = wb.add_format({"text_wrap": True, "valign": "top"})
         self.input = wb.add_format({"bg_color": "#FFF2CC", "border": 1, "num_format": "General"})
+        self.input_text = wb.add_format(
+            {"bg_color": "#FFF2CC", "border": 1, "text_wrap": True, "valign": "top"}
+        )
         self.inherited = wb.add_format(
             {"bg_color": "#EDEDED", "font_color": "#555555", "italic": True, "border": 1}
         )

@@ -179,9 +179,9 @@ def _write_text_row(wb, ws, f: Formats, row: int, label_key, vehicles, names, st
     for j, (v, text) in enumerate(zip(vehicles, texts, strict=True)):
         col = PARAM_FIRST_VEHICLE_COL + j
         if text:
-            ws.write_string(row, col, text, f.input if key == "name" else f.wrap)
+            ws.write_string(row, col, text, f.input_text if key == "name" else f.wrap)
         elif key == "name":
-            ws.write_blank(row, col, None, f.input)
+            ws.write_blank(row, col, None, f.input_text)
         name = names[v.id][key]
         wb.define_name(name, f"=Parameters!${xl_col_to_name(col)}${row + 1}")
         state.add(name, _TEXT_ROLES.get(key, "text"), "text", text, vehicle=v.id, field=key)
