@@ -284,6 +284,12 @@ def _set_head(r: _Reader, vs: _Vehicles, vid: str, raw_v: dict, head: str, model
         else:
             raw_v.pop(head, None)
         return
+    states = [vs.params[vid].get(p, ("blank",))[0] for p in params]
+    if head in SWITCHABLE:
+        states.append(vs.models[vid].get(head, ("blank",))[0])
+    if states and all(s == "inherited" for s in states):
+        raw_v.pop(head, None)  # every cell follows the parent's: the key is the parent's
+        return
     block: dict = {}
     if head in SWITCHABLE:
         block["model"] = vs.model(vid, head)

@@ -103,7 +103,10 @@ def _write_model_rows(wb, ws, f: Formats, row: int, vehicles, names, state) -> i
                           parent=parent_cell)  # fmt: skip
             else:
                 ws.write_string(row, col, chosen, f.choice)
-                state.add(name, "model", "value", chosen, vehicle=v.id, aspect=aspect)
+                # a variant may follow its parent's choice again (=parent's cell)
+                parent = names[v.parent][model_key(aspect)] if v.parent in live_ids else None
+                state.add(name, "model", "value", chosen, vehicle=v.id, aspect=aspect,
+                          parent=parent)  # fmt: skip
             wb.define_name(name, f"=Parameters!${xl_col_to_name(col)}${row + 1}")
             message = (
                 f"The {ASPECTS[aspect].title.lower()} model of {v.id}; the list below the "
@@ -150,7 +153,10 @@ def _write_parameter_row(wb, ws, f: Formats, row: int, p: Parameter, cells: _Cel
                 ws.write_number(row, col, value, fmt)
             title = f"{p.symbol} of {v.id}"
             kind = "blank" if value is None else "value"
-            state.add(name, "parameter", kind, value, vehicle=v.id, parameter=p.name)
+            # a variant's own value may be replaced by =<parent's cell> to follow it again
+            parent = v.parent and p.name in cells.cells.get(v.parent, {})
+            state.add(name, "parameter", kind, value, vehicle=v.id, parameter=p.name,
+                      parent=names[v.parent][p.name] if parent else None)  # fmt: skip
         equation = _equation_text(p)
         if value is None:
             equation += "; required by that model: give it before choosing the model"
