@@ -70,6 +70,26 @@ class _Reader:
         self.entries = state["cells"]
         self.now: dict[str, tuple[str, object, str]] = {}
         """defined name -> (kind, value, cell text) of every input cell found."""
+        inherits = {
+            e["vehicle"]: e["value"]
+            for e in self.entries
+            if e["role"] == "text" and e.get("field") == "inherits" and e.get("value")
+        }
+        names = {
+            (e["vehicle"], e["role"], e.get("parameter") or e.get("aspect")): e["name"]
+            for e in self.entries
+            if "vehicle" in e
+        }
+        self.parent_names = {
+            e["name"]: names.get(
+                (inherits[e["vehicle"]], e["role"], e.get("parameter") or e.get("aspect"))
+            )
+            for e in self.entries
+            if e.get("vehicle") in inherits
+        }
+        """defined name of a child's cell -> its parent's cell for the same input: the
+        source records it only for inherited cells, but an overridden one may be set
+        to ``=<parent's name>`` to follow the parent again."""
 
     def _broken(self, message: str):
         from ..errors import ScenarioError
@@ -102,6 +122,10 @@ class _Reader:
                 "name; undo the change, or write the workbook again with report",
             )
 
+    def parent_of(self, e: dict) -> str | None:
+        """The defined name of the parent's cell for the input of entry ``e`` (or None)."""
+        return e.get("parent") or self.parent_names.get(e["name"])
+
     def state(self, e: dict) -> tuple[str, object] | None:
         """The cell of entry ``e`` now: ("value", x), ("inherited", None), ("blank", None);
         None after a problem (or a missing cell)."""
@@ -113,7 +137,7 @@ class _Reader:
             return "value", float(value)
         if kind == BLANK:
             return "blank", None
-        parent = e.get("parent")
+        parent = self.parent_of(e)
         if kind == FORMULA and parent and formula_target(value) == parent.casefold():
             return "inherited", None
         if kind == FORMULA:
@@ -157,7 +181,8 @@ class _Reader:
         kind, value, where = found
         if kind == TEXT:
             return "value", value.strip()
-        if kind == FORMULA and e.get("parent") and formula_target(value) == e["parent"].casefold():
+        parent = self.parent_of(e)
+        if kind == FORMULA and parent and formula_target(value) == parent.casefold():
             return "inherited", None
         names = ", ".join(m.name for m in of_aspect(e["aspect"]))
         shown = value if kind == FORMULA else repr(value)
@@ -279,7 +304,10 @@ def _field_name(head: str, parameter: str) -> str:
 def _set_head(r: _Reader, vs: _Vehicles, vid: str, raw_v: dict, head: str, models, heads, entries):
     """Write one top-level key of the vehicle's mapping from its cells now."""
     params = [p for p, h in heads.items() if h == head]
-    if head not in heads.values() or heads.get(head) == head:  # a top-level number
+    # a switchable model is a block even when its name is unknown (no heads of its own):
+    # the schema then names the unknown model at its cell, rather than the block being
+    # dropped and the default model run in silence
+    if head not in SWITCHABLE and (head not in heads.values() or heads.get(head) == head):
         now = vs.params[vid].get(head)
         if now is not None and now[0] == "value":
             raw_v[head] = now[1]
