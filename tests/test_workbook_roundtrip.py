@@ -16,6 +16,9 @@ import pytest
 
 import roadload
 from conftest import SCENARIOS, run
+from lo_recalc import recalculate, require_soffice
+from roadload.errors import ScenarioError
+from roadload.exporters.workbook.layout import DATA_FIRST_ROW, DATA_NAME_ROW
 from roadload.workbooks import read_workbook
 from roadload.yamlio import load_yaml_file
 
@@ -147,3 +150,260 @@ def test_constant_and_reference_changed(books, tmp_path):
     want = roadload.parse_scenario(mapping, base_dir=SCENARIOS)
     assert scenario.references == want.references
     assert_same(roadload.run_scenario(scenario), roadload.run_scenario(want))
+
+
+# -- 4. re-saved by LibreOffice ------------------------------------------------------
+
+
+def test_libreoffice_resave_reads_back_the_same(books, tmp_path):
+    require_soffice()
+    saved = recalculate([books["hill_variants"]], tmp_path / "lo")[books["hill_variants"]]
+    # exact: LibreOffice keeps a cell's 15-17 significant digits, and the reader takes a
+    # number within 1e-14 of the one written as the one written (report_reader.SAME_REL)
+    got = roadload.run_scenario(read_workbook(saved))
+    assert_same(got, roadload.run_scenario(roadload.load_scenario(HILL)))
+
+
+# -- 5. bad input, exact messages ----------------------------------------------------
+
+
+def problems_of(book: Path) -> list[tuple[str | None, str]]:
+    with pytest.raises(ScenarioError) as caught:
+        read_workbook(book)
+    assert str(caught.value).startswith(f"{book}:")
+    return caught.value.problems
+
+
+def hill_edit(books, tmp_path, values=None, change=None) -> Path:
+    return edited(books["hill_variants"], tmp_path / "bad.xlsx", values, change)
+
+
+def test_unit_typed_in_a_number_cell(books, tmp_path):
+    book = hill_edit(books, tmp_path, {"base_mass_kg": "1650 kg"})
+    assert str(pytest.raises(ScenarioError, read_workbook, book).value) == (
+        f"{book}: Parameters!F13 (base_mass_kg): '1650 kg' is not a number; give kg as a number"
+    )
+
+
+def test_formula_of_its_own_in_an_input_cell(books, tmp_path):
+    book = hill_edit(books, tmp_path, {"base_mass_kg": "=1200+100", "base_heavy_mass_kg": "=5*300"})
+    assert problems_of(book) == [
+        (
+            "Parameters!F13 (base_mass_kg)",
+            "holds the formula =1200+100: type the value (roadload reads inputs, it does not "
+            "evaluate formulas)",
+        ),
+        (
+            "Parameters!G13 (base_heavy_mass_kg)",
+            "holds the formula =5*300: type the value or =base_mass_kg to take the parent's "
+            "value (roadload reads inputs, it does not evaluate formulas)",
+        ),
+    ]
+
+
+def test_overridden_cell_set_to_the_parents_name_follows_the_parent(books, tmp_path):
+    # was a bug: the source records the parent's name only for inherited cells, so
+    # =base_mass_kg in an overridden cell (as the reader's rules allow) was refused
+    book = hill_edit(books, tmp_path, {"base_heavy_mass_kg": "=base_mass_kg"})
+    mapping = load_yaml_file(HILL)
+    del vehicle(mapping, "base-heavy")["mass_kg"]
+    assert_same(roadload.run_scenario(read_workbook(book)), yaml_run(mapping))
+
+
+def test_out_of_range_value_is_placed_on_its_cell(books, tmp_path):
+    book = hill_edit(books, tmp_path, {"base_mass_kg": 0})
+    # the children that inherit the mass (their cells follow F13) fail with it
+    message = "input should be greater than or equal to 1 (got 0.0)"
+    assert problems_of(book) == [
+        ("Parameters!F13 (base_mass_kg)", message),
+        ("Parameters!H13 (base_low_drag_mass_kg)", message),
+        ("Parameters!I13 (base_eq4_mass_kg)", message),
+    ]
+
+
+def test_defined_name_deleted(books, tmp_path):
+    book = hill_edit(
+        books, tmp_path, change=lambda wb: wb.defined_names.__delitem__("base_mass_kg")
+    )
+    assert problems_of(book) == [
+        (
+            None,
+            "the defined name(s) base_mass_kg are missing or no longer point at one cell "
+            "(deleted, or their sheet renamed or deleted?): roadload reads each input by its "
+            "defined name; undo the change, or write the workbook again with report",
+        )
+    ]
+
+
+def test_user_cycle_sheet_renamed(books, tmp_path):
+    book = hill_edit(
+        books, tmp_path, change=lambda wb: setattr(wb["base hill_commute"], "title", "x")
+    )
+    assert problems_of(book) == [
+        (
+            None,
+            "the sheet 'base hill_commute' is missing (renamed or deleted?): it holds a cycle's "
+            "samples; give it its name back",
+        )
+    ]
+
+
+def trace_cell(wb, sheet: str, column: str, sample: int):
+    header = [c.value for c in wb[sheet][DATA_NAME_ROW + 1]]
+    return wb[sheet].cell(DATA_FIRST_ROW + 1 + sample, header.index(column) + 1)
+
+
+def set_speed(sheets, sample=10, value=12.5):
+    def change(wb):
+        for sheet in sheets:
+            trace_cell(wb, sheet, "speed_kmh", sample).value = value
+
+    return change
+
+
+HILL_SHEETS = [f"{v} hill_commute" for v in ("base", "base-heavy", "base-low-drag", "base-eq4")]
+
+
+def test_user_cycle_changed_on_one_sheet_only(books, tmp_path):
+    book = hill_edit(books, tmp_path, change=set_speed(["base-heavy hill_commute"]))
+    sheets = ", ".join(repr(s) for s in HILL_SHEETS)
+    assert problems_of(book) == [
+        (
+            "'base-heavy hill_commute'!B16",
+            "the cycle 'hill_commute' differs here from the sheet 'base hill_commute': a cycle "
+            "is the same for every vehicle, so edit its samples alike on every sheet of the "
+            f"cycle ({sheets})",
+        )
+    ]
+
+
+def edited_hill_cycle(sample=10, value=12.5) -> roadload.Cycle:
+    """The YAML's hill_commute cycle with one speed sample changed."""
+    given = roadload.load_scenario(HILL).cycles[1]
+    speed = given.speed_kmh.copy()
+    speed[sample] = value
+    return roadload.cycle_from_frame(
+        {"time_s": given.time_s, "speed_kmh": speed, "grade": given.grade},
+        "hill_commute",
+        phases=given.phases,
+        title=given.title,
+    )
+
+
+def test_user_cycle_changed_alike_on_every_sheet(books, tmp_path):
+    book = hill_edit(books, tmp_path, change=set_speed(HILL_SHEETS))
+    mapping = load_yaml_file(HILL)
+    mapping["cycles"][1] = edited_hill_cycle()
+    assert_same(roadload.run_scenario(read_workbook(book)), yaml_run(mapping))
+
+
+def test_builtin_cycle_changed(books, tmp_path):
+    sheets = [f"{v} wltc_class3b" for v in ("base", "base-heavy", "base-low-drag", "base-eq4")]
+    book = hill_edit(books, tmp_path, change=set_speed(sheets))
+    assert problems_of(book) == [
+        (
+            "sheet 'base wltc_class3b'",
+            "the samples of the built-in cycle 'wltc_class3b' were changed (speed_kmh): a "
+            "built-in cycle is not an input; to run an edited trace, give it as a user cycle "
+            "(a CSV or .xlsx file named in the scenario's cycles)",
+        )
+    ]
+
+
+def test_fuel_text_changed(books, tmp_path):
+    book = hill_edit(books, tmp_path, {"base_fuel": "E5"})
+    assert problems_of(book) == [
+        (
+            "Parameters!F11 (base_fuel)",
+            "was changed to 'E5', but it is not an input: it says the fuel (to change it, "
+            "change its density and gross calorific value below), as the scenario gives it "
+            "(was 'E10'); change it in the scenario (report --to-yaml writes the workbook's "
+            "scenario as YAML)",
+        )
+    ]
+
+
+def test_unknown_model_in_a_dropdown(books, tmp_path):
+    # was a bug: the unknown name dropped the vehicle's rolling_resistance block and the
+    # default model ran in silence
+    book = hill_edit(books, tmp_path, {"base_rolling_resistance_model": "magic"})
+    message = (
+        "unknown model 'magic'; allowed: 'speed_linear', 'static_kinetic', 'speed_quadratic', "
+        "'constant'"
+    )
+    # base-heavy and base-low-drag follow the base's dropdown (base-eq4 has its own)
+    assert problems_of(book) == [
+        ("Parameters!F7 (base_rolling_resistance_model)", message),
+        ("Parameters!G7 (base_heavy_rolling_resistance_model)", message),
+        ("Parameters!H7 (base_low_drag_rolling_resistance_model)", message),
+    ]
+
+
+def test_source_sheet_deleted(books, tmp_path):
+    book = hill_edit(books, tmp_path, change=lambda wb: wb.__delitem__("roadload"))
+    assert problems_of(book) == [
+        (
+            None,
+            "is not a roadload workbook (it has no 'roadload' sheet; its sheets: Summary, "
+            "Parameters, About, base wltc_class3b, base hill_commute, base-heavy wltc_class3b, "
+            "...); expected a workbook that 'report' wrote for a scenario, or an input workbook "
+            "from 'report --new-workbook'. To read a drive cycle from a workbook, name it in a "
+            "scenario's cycles: (file: and sheet:)",
+        )
+    ]
+
+
+EXPECTED = (
+    "expected a workbook that 'report' wrote for a scenario, or an input workbook from "
+    "'report --new-workbook'"
+)
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "message"),
+    [
+        ("old.xls", "book", "the old Excel format .xls is not read; save the workbook as .xlsx"),
+        (
+            "macro.xlsm",
+            "book",
+            "a macro-enabled workbook (.xlsm) is not read; save it as .xlsx (Excel Workbook), "
+            "without macros",
+        ),
+        (
+            "table.xlsx",
+            b"time_s,speed_kmh\n0,0\n1,2\n",
+            f"is text, not a workbook (a CSV or YAML file renamed .xlsx?); {EXPECTED}",
+        ),
+        (
+            "locked.xlsx",
+            b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1" + bytes(504),
+            "is an encrypted (password-protected) workbook or an old .xls file, which cannot "
+            "be read; save it as .xlsx without a password",
+        ),
+        (
+            "cut.xlsx",
+            "half",
+            f"is a damaged ZIP file (File is not a zip file), not a readable workbook; {EXPECTED}",
+        ),
+    ],
+    ids=["xls", "xlsm", "csv-renamed", "ole-encrypted", "truncated-zip"],
+)
+def test_files_that_are_not_workbooks_roadload_reads(books, tmp_path, name, content, message):
+    data = books["hill_variants"].read_bytes()
+    content = {"book": data, "half": data[: len(data) // 2]}.get(content, content)
+    path = tmp_path / name
+    path.write_bytes(content)
+    assert problems_of(path) == [(None, message)]
+
+
+def test_bad_workbook_in_a_batch(books, tmp_path):
+    bad = hill_edit(books, tmp_path, {"base_mass_kg": "1650 kg"})
+    out = tmp_path / "out"
+    result = run(bad, TABLE1, "-o", out, "-f", "csv")
+    assert result.exit_code == 1, result.output
+    assert (
+        f"{bad}: Parameters!F13 (base_mass_kg): '1650 kg' is not a number; give kg as a number"
+        in result.output
+    )
+    assert not (out / "hill-variants").exists()
+    assert list((out / "paper-table1").glob("*.csv"))
