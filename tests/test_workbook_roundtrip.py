@@ -8,6 +8,8 @@ here is a short decimal, so the comparisons are exact (check_exact=True).
 
 from __future__ import annotations
 
+import hashlib
+import json
 from pathlib import Path
 
 import openpyxl
@@ -407,3 +409,57 @@ def test_bad_workbook_in_a_batch(books, tmp_path):
     )
     assert not (out / "hill-variants").exists()
     assert list((out / "paper-table1").glob("*.csv"))
+
+
+# -- 6. provenance -------------------------------------------------------------------
+
+
+def test_pdf_of_an_edited_workbook_records_and_carries_it(books, tmp_path):
+    from pypdf import PdfReader
+
+    (tmp_path / "in").mkdir()
+    book = edited(
+        books["paper_table1"], tmp_path / "in" / "edited.xlsx", {"ref_1200_mass_kg": 1250}
+    )
+    out = tmp_path / "out"
+    result = run(book, "-o", out, "-f", "pdf", "-q")
+    assert result.exit_code == 0, result.output
+    folder = out / "paper-table1"
+    manifest = json.loads((folder / "roadload-manifest.json").read_text(encoding="utf-8"))
+    digest = hashlib.sha256(book.read_bytes()).hexdigest()
+    (only_run,) = manifest["runs"].values()
+    assert {"file": "edited.xlsx", "sha256": digest} in only_run["inputs"]
+    attached = PdfReader(folder / "paper-table1.pdf").attachments
+    assert attached["edited.xlsx"] == [book.read_bytes()]
+    as_read = attached["edited.as-read.yaml"][0].decode("utf-8")
+    assert roadload.parse_scenario(as_read).vehicles[0].mass_kg == 1250
+
+
+# -- 7. report --to-yaml -------------------------------------------------------------
+
+
+def test_to_yaml_runs_to_the_same_numbers_and_replaces_only_its_own(books, tmp_path):
+    book = hill_edit(books, tmp_path, {"base_mass_kg": 1375.25}, change=set_speed(HILL_SHEETS))
+    book = book.rename(tmp_path / "edited.xlsx")
+    from_book = roadload.run_scenario(read_workbook(book))
+    result = run("--to-yaml", book)
+    assert result.exit_code == 0, result.output
+    written = tmp_path / "edited.yaml"
+    assert [p.name for p in (tmp_path / "edited.cycles").iterdir()] == ["hill_commute.csv"]
+    assert_same(roadload.run_scenario(roadload.load_scenario(written)), from_book)
+    first = written.read_bytes()
+    result = run("--to-yaml", book)  # a second one replaces it
+    assert result.exit_code == 0, result.output
+    assert written.read_bytes() == first
+
+    theirs = tmp_path / "theirs"
+    theirs.mkdir()
+    other = book.rename(theirs / "edited.xlsx")
+    (theirs / "edited.yaml").write_text("scenario: mine\n", encoding="utf-8")
+    result = run("--to-yaml", other)
+    assert result.exit_code == 1
+    assert (
+        f"error: {theirs / 'edited.yaml'}: exists and roadload did not write it; move it "
+        "away, or copy the workbook to another name first"
+    ) in result.output
+    assert (theirs / "edited.yaml").read_text(encoding="utf-8") == "scenario: mine\n"
