@@ -204,8 +204,7 @@ def test_formula_of_its_own_in_an_input_cell(books, tmp_path):
 
 
 def test_overridden_cell_set_to_the_parents_name_follows_the_parent(books, tmp_path):
-    # was a bug: the source records the parent's name only for inherited cells, so
-    # =base_mass_kg in an overridden cell (as the reader's rules allow) was refused
+    # =base_mass_kg in an overridden cell makes the variant follow its parent again
     book = hill_edit(books, tmp_path, {"base_heavy_mass_kg": "=base_mass_kg"})
     mapping = load_yaml_file(HILL)
     del vehicle(mapping, "base-heavy")["mass_kg"]
@@ -230,8 +229,7 @@ def test_defined_name_deleted(books, tmp_path):
     assert problems_of(book) == [
         (
             None,
-            "the defined name(s) base_mass_kg are missing or no longer point at one cell "
-            "(deleted, or their sheet renamed or deleted?): roadload reads each input by its "
+            "the defined name base_mass_kg is deleted: roadload reads each input by its "
             "defined name; undo the change, or write the workbook again with report",
         )
     ]
@@ -463,3 +461,31 @@ def test_to_yaml_runs_to_the_same_numbers_and_replaces_only_its_own(books, tmp_p
         "away, or copy the workbook to another name first"
     ) in result.output
     assert (theirs / "edited.yaml").read_text(encoding="utf-8") == "scenario: mine\n"
+
+
+def test_parameters_sheet_renamed_names_the_sheet(books, tmp_path):
+    """openpyxl (unlike Excel) leaves the names pointing at the old sheet name."""
+    book = hill_edit(books, tmp_path, change=lambda wb: setattr(wb["Parameters"], "title", "P"))
+    (problem,) = problems_of(book)
+    assert problem[0] is None
+    assert problem[1].endswith(
+        "are pointing at the sheet 'Parameters', which is missing (renamed or deleted?): "
+        "roadload reads each input by its defined name; undo the change, or write the "
+        "workbook again with report"
+    )
+
+
+def test_a_variant_s_own_model_set_to_the_parent_s_follows_it(books, tmp_path):
+    book = hill_edit(
+        books,
+        tmp_path,
+        {
+            "base_eq4_rolling_resistance_model": "=base_rolling_resistance_model",
+            "base_eq4_mu_s": "=base_mu_s",
+            "base_eq4_mu_k": "=base_mu_k",
+        },
+    )
+    mapping = load_yaml_file(SCENARIOS / "hill_variants.yaml")
+    del vehicle(mapping, "base-eq4")["rolling_resistance"]
+    assert_same(roadload.run_scenario(read_workbook(book)), yaml_run(mapping))
+    assert "rolling_resistance" not in read_workbook(book).inheritance["base-eq4"][1]

@@ -70,26 +70,6 @@ class _Reader:
         self.entries = state["cells"]
         self.now: dict[str, tuple[str, object, str]] = {}
         """defined name -> (kind, value, cell text) of every input cell found."""
-        inherits = {
-            e["vehicle"]: e["value"]
-            for e in self.entries
-            if e["role"] == "text" and e.get("field") == "inherits" and e.get("value")
-        }
-        names = {
-            (e["vehicle"], e["role"], e.get("parameter") or e.get("aspect")): e["name"]
-            for e in self.entries
-            if "vehicle" in e
-        }
-        self.parent_names = {
-            e["name"]: names.get(
-                (inherits[e["vehicle"]], e["role"], e.get("parameter") or e.get("aspect"))
-            )
-            for e in self.entries
-            if e.get("vehicle") in inherits
-        }
-        """defined name of a child's cell -> its parent's cell for the same input: the
-        source records it only for inherited cells, but an overridden one may be set
-        to ``=<parent's name>`` to follow the parent again."""
 
     def _broken(self, message: str):
         from ..errors import ScenarioError
@@ -121,8 +101,10 @@ class _Reader:
             )
 
     def parent_of(self, e: dict) -> str | None:
-        """The defined name of the parent's cell for the input of entry ``e`` (or None)."""
-        return e.get("parent") or self.parent_names.get(e["name"])
+        """The defined name of the parent's cell for the input of entry ``e`` (or None): the
+        source records it for every cell of a variant, inherited or its own (which
+        ``=<parent's name>`` makes follow the parent again)."""
+        return e.get("parent")
 
     def state(self, e: dict) -> tuple[str, object] | None:
         """The cell of entry ``e`` now: ("value", x), ("inherited", None), ("blank", None);
