@@ -97,3 +97,13 @@ def test_two_workbooks_of_one_scenario_in_a_batch_write_its_folder_once(tmp_path
         "not written\n"
     ) in result.stderr
     assert (tmp_path / "out" / "paper-example" / "summary.csv").is_file()
+
+
+def test_the_input_workbook_resaved_by_libreoffice_reads_back_the_same(tmp_path):
+    from lo_recalc import recalculate, require_soffice
+
+    require_soffice()
+    resaved = recalculate([EXAMPLE], tmp_path)[EXAMPLE]
+    a = roadload.run_scenario(roadload.read_scenario(EXAMPLE))
+    b = roadload.run_scenario(roadload.read_scenario(resaved))
+    assert a.summary.equals(b.summary)
