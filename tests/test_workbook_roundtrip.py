@@ -489,3 +489,15 @@ def test_a_variant_s_own_model_set_to_the_parent_s_follows_it(books, tmp_path):
     del vehicle(mapping, "base-eq4")["rolling_resistance"]
     assert_same(roadload.run_scenario(read_workbook(book)), yaml_run(mapping))
     assert "rolling_resistance" not in read_workbook(book).inheritance["base-eq4"][1]
+
+
+def test_a_new_scenario_id_sends_the_reports_to_a_folder_of_their_own(books, tmp_path):
+    book = hill_edit(books, tmp_path, {"scenario_id": "hill-heavier"})
+    result = run(book, "-o", tmp_path / "out", "-f", "csv", "-q")
+    assert result.exit_code == 0, result.stderr
+    assert (tmp_path / "out" / "hill-heavier" / "summary.csv").is_file()
+    assert not (tmp_path / "out" / "hill-variants").exists()
+    empty = hill_edit(books, tmp_path, {"scenario_id": None})
+    assert problems_of(empty) == [
+        ("About!B3 (scenario_id)", "string should have at least 1 character (got '')")
+    ]

@@ -334,6 +334,20 @@ def _check_text(r: _Reader, e: dict) -> None:
         )
 
 
+def _apply_scenario_id(r: _Reader) -> None:
+    """The scenario id (About!B3): a new one sends the reports to a folder of their own."""
+    for e in r.entries:
+        if e["role"] != "scenario_id" or e["name"] not in r.now:
+            continue
+        kind, value, where = r.now[e["name"]]
+        r.locations["scenario"] = where
+        text = "" if value is None else (f"{value:g}" if kind == NUMBER else str(value))
+        if kind == FORMULA:
+            r.problem(where, f"holds the formula {value}: type the scenario's id")
+        elif text.strip() != e["value"]:
+            r.raw["scenario"] = text.strip()
+
+
 def _apply_constants_and_references(r: _Reader) -> None:
     for e in r.entries:
         if e["role"] not in ("constant", "reference"):
@@ -477,6 +491,7 @@ def read_report_workbook(wb, path: Path, texts: dict[str, str]) -> Described:
     for index, raw_v in enumerate(r.raw.get("vehicles") or []):
         if isinstance(raw_v, dict):
             _apply_vehicle(r, vs, index, raw_v)
+    _apply_scenario_id(r)
     _apply_constants_and_references(r)
     cycles = list(r.raw.get("cycles") or [])
     for entry in r.cycle_state:

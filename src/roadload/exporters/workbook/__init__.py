@@ -64,7 +64,7 @@ from ...naming import safe_name
 from ...output import staged_file
 from ...run import ScenarioResult
 from .. import notes
-from .about import write_about
+from .about import SCENARIO_ID_CELL, write_about
 from .cycles_sheets import write_data_sheet
 from .formats import Formats
 from .formulas import SUMMARY_FORMULAS, CompiledColumn, compile_columns, compile_template
@@ -156,7 +156,9 @@ def _write_all(wb, result: ScenarioResult, context: dict, names, plans) -> None:
     has_studies = bool(result.studies or result.failed_studies)
     studies = wb.add_worksheet("Studies") if has_studies else None
     write_about(about, f, result, context, plans, names)
+    wb.define_name("scenario_id", f"={SCENARIO_ID_CELL}")
     state = SourceState()
+    state.add("scenario_id", "scenario_id", "text", scenario.id)
     write_parameters(wb, params, f, result, names, state)
 
     def on_ref(plan, name, row, col, value):

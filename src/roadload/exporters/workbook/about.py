@@ -15,6 +15,8 @@ from .formats import Formats, fit_row, print_setup, write_strings
 from .formulas import example_formula
 from .layout import CHART_COL, DATA_FIRST_ROW, VALUE_NOTE, quote_sheet
 
+SCENARIO_ID_CELL = "About!$B$3"
+"""The scenario id's cell (the first fact, row 3): an input, defined name ``scenario_id``."""
 ABOUT_WIDTHS = (24, 90, 68)
 """Widths of the About sheet's columns A to C [characters]."""
 FACT_FORMATS = {"": "0", "s": "0.0", "km": "0.000", "km/h": "0.0", "m/s2": "0.00", "%": "0.00"}
@@ -60,7 +62,9 @@ HOW_TO_USE = (
     "as formulas of the parent's cells (grey): change the base car's C_D and its variants "
     "follow. Its own values (orange edge) are inputs.",
     "To get the reports (PDF, CSV, a new workbook) of what you changed: save the workbook "
-    "under a new name outside its report folder and run 'report edited.xlsx'. roadload reads "
+    "under a new name outside its report folder and run 'report edited.xlsx'; the reports go "
+    "to the folder of the scenario id (B3 of this sheet: give a new id to keep the original's "
+    "reports beside the edited one's). roadload reads "
     "back the yellow and blue cells of the Parameters sheet, the reference values of the "
     "Summary and the samples of the user cycles' sheets (change them alike on every sheet of "
     "the cycle), checks them as it checks a scenario file, and names the cell of anything it "
@@ -111,7 +115,8 @@ def _write_facts(ws, f: Formats, row: int, result: ScenarioResult, context: dict
     for label, text in facts:
         fit_row(ws, row, [(str(text), ABOUT_WIDTHS[1])])
         ws.write_string(row, 0, label, f.bold)
-        ws.write_string(row, 1, str(text), f.wrap)
+        # the scenario's id is an input: the reports of an edited copy go to its folder
+        ws.write_string(row, 1, str(text), f.input_text if label == "Scenario" else f.wrap)
         row += 1
     return row + 1
 

@@ -132,7 +132,7 @@ def defined_names(vehicle_ids: Sequence[str]) -> dict[str, dict[str, str]]:
     to a constant's, get ``_2``, ``_3``... on the prefix. A name with an
     underscore cannot be read as a cell reference (``AB12``, ``R1C1``).
     """
-    used = {p.name.casefold() for p in CONSTANT_PARAMETERS}
+    used = {p.name.casefold() for p in CONSTANT_PARAMETERS} | {"scenario_id"}
     used |= {model_list_name(a).casefold() for a in SWITCHABLE_ASPECTS}
     out: dict[str, dict[str, str]] = {}
     for vid in vehicle_ids:
