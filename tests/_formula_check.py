@@ -69,7 +69,15 @@ def _choose(index, *branches):
     return branches[int(np.asarray(index).flat[0]) - 1]
 
 
+def _percentile(x, k):
+    """PERCENTILE(range, k): linear interpolation between the cells, as numpy's default."""
+    x = np.asarray(x, dtype=float)
+    return np.percentile(x, float(k) * 100.0) if x.size else np.nan
+
+
 FUNCTIONS = {
+    "AND": np.logical_and,
+    "PERCENTILE": _percentile,
     "CHOOSE": _choose,
     "SIGN": np.sign,
     "MAX": _max,
@@ -207,7 +215,8 @@ def _summary_row(result, figures: dict, rows: slice, where: str) -> list[str]:
     table = result.table(figures["vehicle"], figures["cycle"])
     env = {f"f_{k}": v for k, v in figures.items() if isinstance(v, float)}
     for c in columns.COLUMNS:
-        env[f"sum_{c.name}"] = env[f"max_{c.name}"] = table[c.name].to_numpy(dtype=float)[rows]
+        rows_of = table[c.name].to_numpy(dtype=float)[rows]
+        env[f"sum_{c.name}"] = env[f"max_{c.name}"] = env[f"p95_{c.name}"] = rows_of
     bad = []
     for field, template in SUMMARY_FORMULAS.items():
         want = figures.get(field)

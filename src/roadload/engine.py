@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .columns import NAMES, SUM_COLUMNS, computation
+from .columns import NAMES, ROW_AGGREGATES, SUM_COLUMNS, aggregate, computation
 from .cycles import Cycle
 from .models import Model
 from .parameters import constant_parameters, resolve_vehicle
@@ -104,13 +104,15 @@ def sweep_sums(
     constants: Constants | None,
     parameter: str,
     values,
-) -> tuple[dict[str, np.ndarray], np.ndarray]:
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Column sums (:data:`roadload.summary.SUM_COLUMNS`) for many values of one parameter.
 
     ``parameter`` is a key of the vehicle's parameters or of the constants. The
     variants are evaluated together, :data:`SWEEP_CHUNK` at a time, by
     :func:`evaluate` with the parameter an array of shape (chunk, 1): the code
-    of a single run. Returns the sums and the largest wheel force of each variant.
+    of a single run. Returns the sums and the other aggregates of the rows
+    (:data:`roadload.columns.ROW_AGGREGATES`: the largest wheel force, ...) of
+    each variant, for :func:`roadload.summary.figures_from_sums`.
     """
     resolved = resolve_vehicle(vehicle)
     p0 = resolved.parameters
@@ -119,10 +121,10 @@ def sweep_sums(
         raise KeyError(parameter)
     values = np.asarray(values, dtype=float)
     inputs = cycle_inputs(cycle)
-    names = (*SUM_COLUMNS, "force_wheel_n")
+    names = tuple(dict.fromkeys((*SUM_COLUMNS, *(a.partition(":")[2] for a in ROW_AGGREGATES))))
     n = values.size
     out = {name: np.empty(n) for name in SUM_COLUMNS}
-    fmax = np.empty(n)
+    others = {key: np.empty(n) for key in ROW_AGGREGATES}
     for lo in range(0, n, SWEEP_CHUNK):
         x = values[lo : lo + SWEEP_CHUNK, None]
         p, c = dict(p0), dict(c0)
@@ -132,5 +134,7 @@ def sweep_sums(
         shape = (x.shape[0], cycle.time_s.size)
         for name in SUM_COLUMNS:
             out[name][sl] = np.broadcast_to(cols[name], shape).sum(axis=1)
-        fmax[sl] = np.broadcast_to(cols["force_wheel_n"], shape).max(axis=1)
-    return out, fmax
+        for key in ROW_AGGREGATES:
+            rows = np.broadcast_to(cols[key.partition(":")[2]], shape)
+            others[key][sl] = aggregate(key, rows, axis=-1)
+    return out, others

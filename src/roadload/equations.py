@@ -492,3 +492,74 @@ def rolling_resistance_coefficient_road_load(force_rolling_n, mass_kg, g_m_s2):
     f_r = (f0 + f1 V) / (m g), the inverse of Eq. (2) (see :func:`force_road_load_rolling_n`).
     """
     return force_rolling_n / (mass_kg * g_m_s2)
+
+
+# --------------------------------------------------------------------------
+# Beyond the paper: power, idle and auxiliary loads, CO2, energy (issue 12).
+# Each is zero, or absent from the paper's figures, when its input is not given.
+# --------------------------------------------------------------------------
+
+
+def wheel_power_kw(traction_work_j, dt_s):
+    """Mean power P_W [kW] the powertrain delivers at the wheels over each interval.
+
+    P_W,i = W+_i / dt_i / 1000; 0 where dt_i = 0 (the cycle's first row, which
+    opens the cycle and holds no work). Braking intervals give 0 (W+ = 0).
+    """
+    dt_s = np.asarray(dt_s, dtype=float)
+    positive = dt_s > 0
+    return np.where(positive, traction_work_j / np.where(positive, dt_s, 1.0), 0.0) / 1000.0
+
+
+def standstill(speed_kmh):
+    """1 for an interval the vehicle stands still over (v = 0 at both ends), else 0.
+
+    The first row opens the cycle (no interval): 0.
+    """
+    speed_kmh = np.asarray(speed_kmh, dtype=float)
+    still = np.zeros_like(speed_kmh)
+    still[..., 1:] = (np.maximum(speed_kmh[..., 1:], speed_kmh[..., :-1]) <= 0).astype(float)
+    return still
+
+
+def idle_fuel_l(speed_kmh, dt_s, idle_fuel_l_h, stop_start):
+    """Fuel Q_idle [L] the engine burns idling over each interval the vehicle stands still.
+
+    Q_idle,i = q_idle [L/h] * (1 - s) * dt_i / 3600 where v_(i-1) = v_i = 0, else 0;
+    s = 1 with stop-start (the engine is off at standstill), else 0.
+    """
+    return idle_fuel_l_h * (1.0 - stop_start) * dt_s / 3600.0 * standstill(speed_kmh)
+
+
+def auxiliary_fuel_l(dt_s, auxiliary_power_kw, fuel_density_kg_m3, gcv_mj_kg, engine_efficiency):
+    """Fuel Q_aux [L] the engine burns to supply a constant auxiliary load over an interval.
+
+    Q_aux,i = P_aux [kW] dt_i / 1000 [MJ] * 1000 / (rho_fuel GCV eta_ICE): Eq. (15)
+    without eta_DL, because an engine-driven load (alternator, compressor) takes
+    its power at the crankshaft, not through the driveline to the wheels. The
+    load runs over the whole cycle, standstill included, stop-start or not.
+    """
+    work_mj = auxiliary_power_kw * dt_s / 1000.0
+    return work_mj * 1000.0 / (fuel_density_kg_m3 * gcv_mj_kg * engine_efficiency)
+
+
+def total_fuel_l(fuel_l, idle_fuel_l, auxiliary_fuel_l):
+    """Fuel [L] over an interval: traction (Eq. 15), idle and auxiliaries."""
+    return fuel_l + idle_fuel_l + auxiliary_fuel_l
+
+
+def co2_g(fuel_l, co2_kg_per_l):
+    """Tank-to-wheel CO2 [g] of a fuel volume: Q [L] * factor [kg CO2/L] * 1000."""
+    return fuel_l * co2_kg_per_l * 1000.0
+
+
+def fuel_energy_j(fuel_l, fuel_density_kg_m3, gcv_mj_kg):
+    """Energy [J] in a fuel volume: Q [L] / 1000 * rho_fuel * GCV [MJ/kg] * 1e6."""
+    return fuel_l * fuel_density_kg_m3 * gcv_mj_kg * 1000.0
+
+
+def work_per_tonne_j(work_j, mass_kg):
+    """A work per tonne [J/t]: W / (m / 1000); 0 where the mass is 0 (not given)."""
+    mass_kg = np.asarray(mass_kg, dtype=float)
+    given = mass_kg > 0
+    return np.where(given, work_j * 1000.0 / np.where(given, mass_kg, 1.0), 0.0)

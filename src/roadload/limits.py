@@ -55,6 +55,22 @@ FIELD_LIMITS: dict[str, Limit] = {
         10, 2000, "kg/m3", "compressed hydrogen (~40 kg/m3) to beyond any liquid fuel"
     ),
     "fuel.gcv_mj_kg": Limit(1, 150, "MJ/kg", "wood (~15) to hydrogen (~142)"),
+    "fuel.co2_kg_per_l": Limit(
+        0,
+        10,
+        "kg/L",
+        "petrol is about 2.3, diesel 2.65; a fuel without carbon leaves it out",
+        low_inclusive=False,
+    ),
+    "idle_fuel_l_h": Limit(
+        0, 100, "L/h", "a car idles at about 0.5-1 L/h, a heavy truck 2-4; beyond 100 is a typo"
+    ),
+    "auxiliary_power_kw": Limit(
+        0, 1000, "kW", "a car's alternator and air conditioning take 0.3-3 kW, a bus's 10-30"
+    ),
+    "payload_kg": Limit(
+        0, 1_000_000, "kg", "a van carries about 1 t, a truck 25 t", low_inclusive=False
+    ),
     "road_load.f0_n": Limit(0, 1_000_000, "N", "a car is about 100 N; 1e6 N is f_r 0.1 at 1000 t"),
     "road_load.f1_n_per_kmh": Limit(
         -10_000, 10_000, "N/(km/h)", "coast-down fits may give a small negative f1"

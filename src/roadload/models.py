@@ -596,6 +596,10 @@ def get(aspect: str, name: str) -> Model:
 # -- the parameters no model owns ---------------------------------------------------
 
 
+STOP_START_LIMIT = Limit(0, 1, "-", "a switch: 1 with stop-start, 0 without")
+"""The range of ``stop_start`` as a parameter (the scenario gives a boolean)."""
+
+
 def _base(name, label, symbol, unit, equation, path=None) -> Parameter:
     return Parameter(name, label, symbol, unit, equation, FIELD_LIMITS[path or name])
 
@@ -609,8 +613,23 @@ VEHICLE_PARAMETERS: tuple[Parameter, ...] = (
           "fuel.density_kg_m3"),
     _base("gcv_mj_kg", "Fuel gross calorific value", "GCV", "MJ/kg", "Eq. (15)",
           "fuel.gcv_mj_kg"),
+    *(
+        Parameter(name, label, symbol, unit, where, FIELD_LIMITS[path], 0.0)
+        for name, label, symbol, unit, where, path in (
+            ("co2_kg_per_l", "Fuel CO2 factor (tank to wheel; 0: not given)", "k_CO2",
+             "kg/L", "CO2 [g/km]", "fuel.co2_kg_per_l"),
+            ("idle_fuel_l_h", "Idle fuel rate", "q_idle", "L/h", "idle fuel", "idle_fuel_l_h"),
+            ("auxiliary_power_kw", "Auxiliary power", "P_aux", "kW", "auxiliary fuel",
+             "auxiliary_power_kw"),
+            ("payload_kg", "Payload (0: not given)", "m_pl", "kg", "energy per payload tonne",
+             "payload_kg"),
+        )
+    ),
+    Parameter("stop_start", "Stop-start (1: the engine is off at standstill)", "s", "-",
+              "idle fuel", STOP_START_LIMIT, 0.0),
 )  # fmt: skip
-"""A vehicle's parameters that every vehicle has, whatever its models."""
+"""A vehicle's parameters that every vehicle has, whatever its models (the last five
+are optional: their default 0 leaves every figure of the paper's method as it is)."""
 
 CONSTANT_PARAMETERS: tuple[Parameter, ...] = (
     _base("g_m_s2", "Gravitational acceleration", "g", "m/s2", "Eq. (1), (2), (6)",

@@ -37,7 +37,7 @@ def _holder(vehicle: Vehicle, model: reg.Model):
 
 def field_heads(models: dict[str, reg.Model]) -> dict[str, str]:
     """The top-level YAML key each parameter of a vehicle with ``models`` sits under."""
-    heads = {"fuel_density_kg_m3": "fuel", "gcv_mj_kg": "fuel"}
+    heads = {"fuel_density_kg_m3": "fuel", "gcv_mj_kg": "fuel", "co2_kg_per_l": "fuel"}
     for model in models.values():
         head = model.field_prefix.split(".")[0]
         heads |= {p.name: head or p.name for p in model.parameters}
@@ -59,6 +59,7 @@ def resolve_vehicle(
         "recovery_efficiency": vehicle.recovery_efficiency,
         "fuel_density_kg_m3": vehicle.fuel.density_kg_m3,
         "gcv_mj_kg": vehicle.fuel.gcv_mj_kg,
+        **optional_parameters(vehicle),
     }
     out = {"mass_kg": vehicle.mass_kg}
     for aspect, model in models.items():
@@ -82,6 +83,19 @@ def resolve_vehicle(
         inherited_models(models, parent, own_keys),
         entered_values(vehicle),
     )
+
+
+def optional_parameters(vehicle: Vehicle) -> dict[str, float]:
+    """The optional loads and figures' inputs; each 0 when not given, which leaves every
+    column and figure of the paper's method as it is (a 0 CO2 factor or payload: not
+    given, their figures 0)."""
+    return {
+        "co2_kg_per_l": vehicle.fuel.co2_kg_per_l or 0.0,
+        "idle_fuel_l_h": vehicle.idle_fuel_l_h,
+        "stop_start": float(vehicle.stop_start),
+        "auxiliary_power_kw": vehicle.auxiliary_power_kw,
+        "payload_kg": vehicle.payload_kg or 0.0,
+    }
 
 
 def inherited_models(

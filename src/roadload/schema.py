@@ -19,6 +19,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    StrictBool,
     ValidationError,
     create_model,
     field_validator,
@@ -175,6 +176,9 @@ class FuelSpec(_Strict):
     density_kg_m3: _bounded("fuel.density_kg_m3")
     gcv_mj_kg: _bounded("fuel.gcv_mj_kg")
     source: str = "given in the scenario"
+    co2_kg_per_l: _bounded("fuel.co2_kg_per_l") | None = None
+    """Tank-to-wheel CO2 [kg/L]; None: not given (the CO2 figures are then 0)."""
+    co2_source: str = ""
 
 
 class Constants(_Strict):
@@ -237,6 +241,14 @@ class Vehicle(_Strict):
     driveline_efficiency: _bounded("driveline_efficiency")
     recovery_efficiency: _bounded("recovery_efficiency")
     fuel: FuelSpec
+    idle_fuel_l_h: _bounded("idle_fuel_l_h") = 0.0
+    """Fuel the engine burns idling [L/h], over the intervals the vehicle stands still."""
+    stop_start: StrictBool = False
+    """True: the engine stops at standstill (no idle fuel)."""
+    auxiliary_power_kw: _bounded("auxiliary_power_kw") = 0.0
+    """A constant load the engine supplies over the whole cycle [kW]."""
+    payload_kg: _bounded("payload_kg") | None = None
+    """The payload [kg] within ``mass_kg``, for the energy per payload tonne."""
 
     @field_validator("fuel", mode="before")
     @classmethod
@@ -257,6 +269,8 @@ class Vehicle(_Strict):
                 density_kg_m3=fuel.density_kg_m3,
                 gcv_mj_kg=fuel.gcv_mj_kg,
                 source=fuel.source,
+                co2_kg_per_l=fuel.co2_kg_per_l,
+                co2_source=fuel.co2_source,
             )
         return value
 

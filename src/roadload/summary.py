@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .columns import REFERENCE_FIELDS, SUM_COLUMNS, SUMMARY_FIELDS
+from .columns import REFERENCE_FIELDS, ROW_AGGREGATES, SUM_COLUMNS, SUMMARY_FIELDS, aggregate
 from .schema import Reference
 
 SUMMARY_COLUMNS = ("scenario", "vehicle", "cycle", *(f.name for f in SUMMARY_FIELDS))
@@ -21,16 +21,28 @@ PHASE_COLUMNS = (
 REFERENCE_COLUMNS = tuple(f.name for f in REFERENCE_FIELDS)
 
 
-def figures_from_sums(sums: dict, max_force_wheel_n) -> dict:
+ROW_COLUMNS: tuple[str, ...] = tuple(
+    dict.fromkeys((*SUM_COLUMNS, *(a.partition(":")[2] for a in ROW_AGGREGATES)))
+)
+"""The per-interval columns the summary reads."""
+
+
+def figures_from_sums(sums: dict, others) -> dict:
     """Summary figures from the column sums of :data:`SUM_COLUMNS`: a loop over the fields.
 
-    Each :class:`~roadload.columns.SummaryField` computes its figure from the
-    sums (``sum:col``), the largest wheel force (``max:force_wheel_n``) and the
-    figures before it. Values may be floats (one run) or arrays (a sweep): the
-    same arithmetic serves both, so a sweep's rows equal single runs.
+    ``others`` holds the other aggregates of the rows (:data:`ROW_AGGREGATES`:
+    ``max:force_wheel_n``, ``p95:wheel_power_kw``, ...) by key; an array or a
+    number instead is the largest wheel force alone (the other figures of the
+    rows are then NaN). Each :class:`~roadload.columns.SummaryField` computes
+    its figure from these and the figures before it. Values may be floats (one
+    run) or arrays (a sweep): the same arithmetic serves both, so a sweep's rows
+    equal single runs.
     """
+    if not isinstance(others, dict):
+        others = {"max:force_wheel_n": others}
     scope = {f"sum:{name}": value for name, value in sums.items()}
-    scope["max:force_wheel_n"] = max_force_wheel_n
+    nan = np.full(np.shape(others["max:force_wheel_n"]), np.nan)
+    scope |= {key: others.get(key, nan) for key in ROW_AGGREGATES}
     out: dict = {}
     for f in SUMMARY_FIELDS:
         out[f.name] = f.function(*(scope[a] if ":" in a else out[a] for a in f.args))
@@ -42,14 +54,14 @@ def figures_from_sums(sums: dict, max_force_wheel_n) -> dict:
 
 def totals(table: pd.DataFrame) -> dict[str, float]:
     """Summary figures of a per-interval table (or of a slice of its rows)."""
-    return _totals({c: table[c].to_numpy() for c in (*SUM_COLUMNS, "force_wheel_n")})
+    return _totals({c: table[c].to_numpy() for c in ROW_COLUMNS})
 
 
 def _totals(columns: dict[str, np.ndarray], rows=slice(None)) -> dict[str, float]:
     """Summary figures of some rows of the columns (numpy's pairwise sums, as pandas')."""
     sums = {c: float(columns[c][rows].sum()) for c in SUM_COLUMNS}
-    force = columns["force_wheel_n"][rows]
-    return figures_from_sums(sums, float(force.max()) if force.size else float("nan"))
+    others = {k: float(aggregate(k, columns[k.partition(":")[2]][rows])) for k in ROW_AGGREGATES}
+    return figures_from_sums(sums, others)
 
 
 def reference_figures(figures: dict, reference: Reference | None) -> dict:
@@ -75,7 +87,7 @@ def reference_figures(figures: dict, reference: Reference | None) -> dict:
 
 def phase_totals(table: pd.DataFrame, phases) -> list[dict]:
     """Summary figures per phase; the phases' distances and fuels add to the cycle's."""
-    columns = {c: table[c].to_numpy() for c in (*SUM_COLUMNS, "force_wheel_n")}
+    columns = {c: table[c].to_numpy() for c in ROW_COLUMNS}
     codes = table["phase"].cat.codes.to_numpy()
     # a cycle's phases follow each other in time, so each holds a run of rows (a slice,
     # summed as pandas sums the rows a mask picks: the same bits, without the copies)

@@ -20,6 +20,8 @@ suffix          unit                   suffix          unit
 
 from __future__ import annotations
 
+import numpy as np
+
 KMH_PER_M_S = 3.6
 """km/h in one m/s (exact)."""
 
@@ -28,6 +30,21 @@ KM_PER_MILE = 1.609344
 
 N_PER_LBF = 4.4482216152605
 """Newtons in one pound-force (exact: 0.45359237 kg x 9.80665 m/s2)."""
+
+L_PER_US_GALLON = 3.785411784
+"""Litres in one US liquid gallon (exact: 231 cubic inches of 2.54 cm)."""
+
+L_PER_UK_GALLON = 4.54609
+"""Litres in one imperial (UK) gallon (exact, by the Weights and Measures Act 1985)."""
+
+MPG_US_L_100KM = 100.0 / KM_PER_MILE * L_PER_US_GALLON
+"""US mpg x L/100 km: mpg_US = 235.214583... / (L/100 km)."""
+
+MPG_UK_L_100KM = 100.0 / KM_PER_MILE * L_PER_UK_GALLON
+"""UK mpg x L/100 km: mpg_UK = 282.480936... / (L/100 km)."""
+
+MJ_PER_KWH = 3.6
+"""Megajoules in one kilowatt hour (exact)."""
 
 
 def speed_m_s_from_kmh(speed_kmh):
@@ -45,6 +62,22 @@ def speed_kmh_from_mph(speed_mph):
     return speed_mph * KM_PER_MILE
 
 
+def mpg_us_from_l_100km(fuel_l_100km):
+    """Fuel economy [US mpg] from a consumption [L/100 km] (NaN where it is not > 0)."""
+    return _inverse(MPG_US_L_100KM, fuel_l_100km)
+
+
+def mpg_uk_from_l_100km(fuel_l_100km):
+    """Fuel economy [UK mpg] from a consumption [L/100 km] (NaN where it is not > 0)."""
+    return _inverse(MPG_UK_L_100KM, fuel_l_100km)
+
+
+def _inverse(constant, value):
+    value = np.asarray(value, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(value > 0, constant / value, np.nan)
+
+
 SPEED_UNITS_TO_KMH = {
     "kmh": lambda x: x,
     "m_s": speed_kmh_from_m_s,
@@ -54,7 +87,16 @@ SPEED_UNITS_TO_KMH = {
 
 
 UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (
+    ("_kwh_100km", "kWh/100 km"),
     ("_l_100km", "L/100 km"),
+    ("_kg_per_l", "kg/L"),
+    ("_j_per_t", "J/t"),
+    ("_mpg_us", "mpg (US)"),
+    ("_mpg_uk", "mpg (UK)"),
+    ("_mj_tkm", "MJ/(t km)"),
+    ("_g_km", "g/km"),
+    ("_l_h", "L/h"),
+    ("_kw", "kW"),
     ("_n_per_kmh2", "N/(km/h)2"),
     ("_n_per_kmh", "N/(km/h)"),
     ("_mj_kg", "MJ/kg"),
@@ -70,6 +112,7 @@ UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (
     ("_mj", "MJ"),
     ("_nm", "N m"),
     ("_j", "J"),
+    ("_g", "g"),
     ("_n", "N"),
     ("_l", "L"),
     ("_s", "s"),

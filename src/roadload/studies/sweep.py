@@ -38,8 +38,8 @@ for here. A cluster's run task sets it so that a sweep of millions of variants i
 spread over the cluster's workers, each holding one chunk at a time."""
 
 
-def sweep_chunk(cycle, vehicle, constants, parameter, values) -> tuple[dict, np.ndarray]:
-    """The column sums and largest wheel force of some of a sweep's values (a chunk)."""
+def sweep_chunk(cycle, vehicle, constants, parameter, values) -> tuple[dict, dict]:
+    """The column sums and other aggregates of some of a sweep's values (a chunk)."""
     return sweep_sums(cycle, vehicle, constants, parameter, values)
 
 
@@ -61,7 +61,8 @@ def sweep_rows(cycle, vehicle, constants, parameter, values) -> dict[str, np.nda
     ]
     parts = mapper(sweep_chunk, args)
     sums = {name: np.concatenate([p[0][name] for p in parts]) for name in parts[0][0]}
-    return figures_from_sums(sums, np.concatenate([p[1] for p in parts]))
+    others = {key: np.concatenate([p[1][key] for p in parts]) for key in parts[0][1]}
+    return figures_from_sums(sums, others)
 
 
 def _derived(field: str, values: np.ndarray) -> dict[str, np.ndarray]:

@@ -28,17 +28,18 @@ SUMMARY_FORMULAS: dict[str, str] = {
     f.name: f.formula for f in (*SUMMARY_FIELDS, *REFERENCE_FIELDS) if f.formula is not None
 }
 """Formula template of every computed summary figure, from the fields' own
-(:data:`roadload.columns.SUMMARY_FIELDS`): ``{sum:col}`` is SUM over the rows of
-the vehicle x cycle sheet that the row totals, ``{max:col}`` their MAX,
-``{field}`` the cell of another figure in the same row."""
+(:data:`roadload.columns.SUMMARY_FIELDS`): ``{sum:col}``, ``{max:col}`` and
+``{p95:col}`` are the range of the rows of the vehicle x cycle sheet that the row
+totals (the template applies SUM, MAX or PERCENTILE), ``{field}`` the cell of
+another figure in the same row."""
 REFERENCE_INPUTS: frozenset[str] = frozenset(
     f.name for f in REFERENCE_FIELDS if f.formula is None and f.unit
 )
 """Figures the scenario gives (written as values): reference and published values."""
 TEXT_FIELDS: frozenset[str] = frozenset(f.name for f in REFERENCE_FIELDS if not f.unit)
 """Figures that are text (where a reference comes from)."""
-EMPTY_RANGE = {"sum": "0", "max": "NA()"}
-"""What ``{sum:...}`` and ``{max:...}`` become for a phase without samples."""
+EMPTY_RANGE = {"sum": "0", "max": "NA()", "p95": "NA()"}
+"""What ``{sum:...}``, ``{max:...}`` and ``{p95:...}`` become for a phase without samples."""
 
 
 @dataclass

@@ -39,6 +39,12 @@ SUMMARY_NUMBER_FORMATS = {
     "L/100 km": "0.00",
     "%": "0.00",
     "N": "0",
+    "mpg (US)": "0.00",
+    "mpg (UK)": "0.00",
+    "g/km": "0.0",
+    "kWh/100 km": "0.00",
+    "kW": "0.0",
+    "MJ/(t km)": "0.0000",
 }
 """Number format of a summary figure by its unit."""
 COLUMN_INDEX = {c.name: i for i, c in enumerate(COLUMNS)}
@@ -66,6 +72,20 @@ CYCLE_GROUPS = (
     (
         "Consumption and peak force",
         ("fuel_l_100km", "hybrid_fuel_l_100km", "fuel_saving_pct", "max_force_wheel_n"),
+    ),
+    (
+        "Fuel: the paper's traction fuel, idle and auxiliaries (the totals above)",
+        ("traction_fuel_l", "idle_fuel_l", "auxiliary_fuel_l", "traction_fuel_l_100km"),
+    ),
+    (
+        "Fuel economy and CO2",
+        ("fuel_economy_mpg_us", "fuel_economy_mpg_uk", "hybrid_fuel_economy_mpg_us",
+         "hybrid_fuel_economy_mpg_uk", "co2_g_km", "hybrid_co2_g_km"),
+    ),
+    (
+        "Energy and power",
+        ("wheel_energy_kwh_100km", "fuel_energy_kwh_100km", "max_wheel_power_kw",
+         "p95_wheel_power_kw", "wheel_energy_mj_tkm", "wheel_energy_payload_mj_tkm"),
     ),
     (
         "References",

@@ -23,43 +23,17 @@ model's record (:mod:`roadload.models`): :func:`computation` finds it.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping
 
 import numpy as np
 
-from . import equations as eq
-from .models import Computation, Model
-from .units import speed_m_s_from_kmh
-
-
-@dataclass(frozen=True)
-class Column:
-    name: str
-    unit: str
-    symbol: str
-    description: str
-    equation: str = ""
-    computation: Computation | None = None
-    """How the engine and the workbook compute it; None: an input (from the cycle), or
-    a column that the vehicle's model computes (``model``)."""
-    number_format: str = "0.000"
-    model: str | None = None
-    """The aspect (:data:`roadload.models.ASPECTS`) whose model computes this column."""
-
-    @property
-    def formula(self) -> str | None:
-        """Spreadsheet formula template; None for an input or a model's column."""
-        return self.computation.formula if self.computation else None
-
-    @property
-    def first(self) -> str | None:
-        """Formula template of the first row, if it differs from ``formula``."""
-        return self.computation.first if self.computation else None
-
-
-def _c(function, args, formula, first=None) -> Computation:
-    return Computation(function, tuple(args), formula, first)
+from .. import equations as eq
+from ..models import Computation, Model
+from ..units import speed_m_s_from_kmh
+from .peer import PEER_COLUMNS, PEER_FIELDS
+from .records import AGGREGATES, Column, SummaryField
+from .records import computed as _c
+from .records import per_100km as _per_100km
 
 
 def _hybrid_fuel_cum_l(fuel_l, fuel_saved_l):
@@ -445,8 +419,10 @@ COLUMNS: tuple[Column, ...] = (
         ),
         number_format="0.0000",
     ),
+    *PEER_COLUMNS,
 )
-"""Every numeric column of the per-interval table, in order."""
+"""Every numeric column of the per-interval table, in order: the paper's, then the
+figures peers quote and the idle and auxiliary loads (:mod:`roadload.columns.peer`)."""
 
 PHASE_COLUMN = Column("phase", "", "", "the cycle phase the interval belongs to", number_format="@")
 
@@ -470,12 +446,6 @@ def computation(name: str, models: Mapping[str, Model]) -> Computation:
             f"column {name} is computed by a {column.model} model; the vehicle has {chosen}"
         )
     return column.computation
-
-
-def _per_100km(litres, distance_km):
-    """Eq. (17) where the cycle covers a distance, else NaN."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(distance_km > 0, eq.fuel_consumption_l_100km(litres, distance_km), np.nan)
 
 
 def _saving_pct(fuel_saved_l, fuel_l):
@@ -505,32 +475,6 @@ def _km(metres):
     return np.asarray(metres, dtype=float) / 1000.0
 
 
-@dataclass(frozen=True)
-class SummaryField:
-    """A figure of a cycle or phase, computed from the sums of the per-interval table.
-
-    ``args`` name its inputs: ``sum:col`` the sum of a column over the rows,
-    ``max:col`` their largest value, or another figure; ``formula`` computes the
-    same in the workbook, where ``{sum:col}`` and ``{max:col}`` are the rows'
-    range of the column and ``{figure}`` the cell of another figure in the row.
-    """
-
-    name: str
-    unit: str
-    description: str
-    equation: str = ""
-    function: Callable | None = None
-    args: tuple[str, ...] = ()
-    formula: str | None = None
-    """Workbook formula template; None: a value the scenario gives (a reference)."""
-    phrase: str = ""
-    """The figure in a sentence ("mild-hybrid consumption"); the description if empty."""
-
-    def __post_init__(self):
-        if not self.phrase:
-            object.__setattr__(self, "phrase", self.description)
-
-
 def _sum_field(name, unit, description, equation, column, function, formula) -> SummaryField:
     return SummaryField(name, unit, description, equation, function, (f"sum:{column}",), formula)
 
@@ -555,8 +499,10 @@ SUMMARY_FIELDS: tuple[SummaryField, ...] = (
             ("recoverable_work", "work braking could recover", "Eq. (19)"),
         )
     ),
-    _sum_field("fuel_l", "L", "fuel, conventional", "Eq. (15)", "fuel_l", np.asarray,
-               "SUM({sum:fuel_l})"),
+    # the total: Eq. (15)'s traction fuel (traction_fuel_l) + idle + auxiliaries, which
+    # are 0 when not given, leaving the paper's figure to the bit
+    _sum_field("fuel_l", "L", "fuel, conventional", "Eq. (15) + idle + aux", "total_fuel_l",
+               np.asarray, "SUM({sum:total_fuel_l})"),
     _sum_field("fuel_saved_l", "L", "fuel a mild hybrid saves", "Eq. (20)", "fuel_saved_l",
                np.asarray, "SUM({sum:fuel_saved_l})"),
     SummaryField(
@@ -583,6 +529,7 @@ SUMMARY_FIELDS: tuple[SummaryField, ...] = (
         "max_force_wheel_n", "N", "largest longitudinal wheel force", "Eq. (1)", _identity,
         ("max:force_wheel_n",), "MAX({max:force_wheel_n})",
     ),
+    *PEER_FIELDS,
 )  # fmt: skip
 """The figures of a cycle or phase, in the order the tables print them."""
 
@@ -634,4 +581,25 @@ SUM_COLUMNS: tuple[str, ...] = tuple(
         a.partition(":")[2] for f in SUMMARY_FIELDS for a in f.args if a.startswith("sum:")
     )
 )
-"""Per-interval columns whose sums make the summary (with the largest wheel force)."""
+"""Per-interval columns whose sums make the summary."""
+
+ROW_AGGREGATES: tuple[str, ...] = tuple(
+    dict.fromkeys(
+        a
+        for f in SUMMARY_FIELDS
+        for a in f.args
+        if a.partition(":")[0] in AGGREGATES and not a.startswith("sum:")
+    )
+)
+"""The other aggregates of the rows the summary reads (``max:col``, ``p95:col``): the
+largest wheel force, the peak and 95th percentile of the wheel power."""
+
+
+def aggregate(key: str, rows, axis=None):
+    """``kind:col``'s value over ``rows`` of the column (``axis`` -1: of each variant of
+    a sweep); NaN for no rows, where a sum is 0."""
+    kind = key.partition(":")[0]
+    rows = np.asarray(rows, dtype=float)
+    if rows.shape[-1] == 0:
+        return np.zeros(rows.shape[:-1]) if kind == "sum" else np.full(rows.shape[:-1], np.nan)
+    return AGGREGATES[kind](rows, axis=axis)
