@@ -19,6 +19,7 @@ import openpyxl
 import pandas as pd
 import pytest
 import xlsxwriter
+from xlsxwriter.utility import xl_col_to_name
 
 import roadload
 from _problem_scenario import ONLY_FAILING, STALE, problem_result
@@ -42,6 +43,7 @@ from roadload.exporters.workbook import (
     write_workbook,
 )
 from roadload.exporters.workbook.formats import cached
+from roadload.exporters.workbook.layout import CHART_COL
 from roadload.report import report_context, write_report
 from roadload.study_results import SweepResult
 
@@ -496,7 +498,8 @@ def test_layout_formats_and_print_setup(written):
         assert sheet.sheet_properties.pageSetUpPr.fitToPage, title
         assert sheet.print_area, title
     # the data sheets print their charts, not 1800 rows
-    assert "!$AJ$1:" in ws.print_area
+    # (after the numeric columns and the phase: AJ before the peer figures' columns)
+    assert f"!${xl_col_to_name(CHART_COL)}$1:" in ws.print_area
     wb.close()
     with zipfile.ZipFile(path) as z:
         charts = [n for n in z.namelist() if re.match(r"xl/charts/chart\d+\.xml$", n)]

@@ -213,6 +213,10 @@ class SummarySection:
         "the source's values beside this tool's and Eq. (18) against the other model "
         "(none without references)"
     )
+    peer: tuple[Table, ...] = doc(
+        "the figures in the units peers quote (CO2, mpg, kWh/100 km, wheel power, per "
+        "tonne-km), and the fuel by its use where a vehicle has idle or auxiliary loads"
+    )
     headlines: tuple[str, ...] = doc("the answer of each solve study, one sentence each")
     phase_figure: Figure = doc("consumption per phase, by cycle and vehicle")
     has_references: bool = doc("whether the scenario gives reference values (Eq. (18))")

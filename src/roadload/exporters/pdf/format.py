@@ -15,7 +15,8 @@ from ...units import split_unit
 from .. import figures as figs
 
 FIELD_BY_NAME = {f.name: f for f in (*SUMMARY_FIELDS, *REFERENCE_FIELDS)}
-DECIMALS = {"L/100 km": 2, "%": 2, "km": 3, "s": 0, "L": 3, "MJ": 3, "N": 0, "kg": 0}
+DECIMALS = {"L/100 km": 2, "%": 2, "km": 3, "s": 0, "L": 3, "MJ": 3, "N": 0, "kg": 0,
+            "g/km": 1, "mpg (US)": 2, "mpg (UK)": 2, "kWh/100 km": 2, "kW": 1}  # fmt: skip
 """Decimals printed for a value by its unit; other numbers get 4 significant digits."""
 
 

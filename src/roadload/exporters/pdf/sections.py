@@ -252,6 +252,68 @@ def problems(result: ScenarioResult, context: dict) -> c.Problems:
     )
 
 
+_PEER_NAMES = (
+    "co2_g_km",
+    "fuel_economy_mpg_us",
+    "fuel_economy_mpg_uk",
+    "wheel_energy_kwh_100km",
+    "fuel_energy_kwh_100km",
+    "max_wheel_power_kw",
+    "p95_wheel_power_kw",
+    "wheel_energy_mj_tkm",
+)
+_LOAD_NAMES = (
+    "traction_fuel_l",
+    "idle_fuel_l",
+    "auxiliary_fuel_l",
+    "fuel_l",
+    "traction_fuel_l_100km",
+    "fuel_l_100km",
+)
+
+
+def _figures_table(result: ScenarioResult, names, caption: str) -> c.Table:
+    """A table of some summary figures, one row per vehicle and cycle."""
+    columns = [c.column("Vehicle", numeric=False), c.column("Cycle", numeric=False)]
+    columns += [
+        c.column(capital(FIELD_BY_NAME[n].description), FIELD_BY_NAME[n].unit) for n in names
+    ]
+    rows = []
+    for rec in result.summary.to_dict(orient="records"):
+        cells = [vehicle_name(result, rec["vehicle"]), rec["cycle"]]
+        cells += [fmt(rec[n], FIELD_BY_NAME[n].unit) for n in names]
+        rows.append(c.Row(tuple(cells), False))
+    return c.table(caption, columns, rows)
+
+
+def peer_tables(result: ScenarioResult) -> tuple[c.Table, ...]:
+    """The figures in the units peers quote; the fuel by its use where a vehicle has idle or
+    auxiliary loads (none: the paper's traction fuel is the whole)."""
+    s = result.summary
+    names = list(_PEER_NAMES)
+    if (s["wheel_energy_payload_mj_tkm"] > 0).any():
+        names.append("wheel_energy_payload_mj_tkm")
+    out = [
+        _figures_table(
+            result,
+            names,
+            "The conventional vehicle in the units peers quote: tank-to-wheel CO2 from the "
+            "fuel's factor, fuel economy, energy per distance at the wheels and in the fuel, "
+            "the power the powertrain must deliver, and energy per tonne-km.",
+        )
+    ]
+    if ((s["idle_fuel_l"] > 0) | (s["auxiliary_fuel_l"] > 0)).any():
+        out.append(
+            _figures_table(
+                result,
+                _LOAD_NAMES,
+                "The fuel by its use: traction (the paper's Eq. (15)), idling at standstill "
+                "and the auxiliary load; the consumption is their total.",
+            )
+        )
+    return tuple(out)
+
+
 def summary_section(result: ScenarioResult, context: dict) -> c.SummarySection:
     headlines = tuple(solve_headline(s) for s in result.studies if isinstance(s, SolveResult))
     return c.SummarySection(
@@ -259,6 +321,7 @@ def summary_section(result: ScenarioResult, context: dict) -> c.SummarySection:
         problems(result, context),
         _summary_table(result),
         comparison_table(result),
+        peer_tables(result),
         headlines,
         _phase_figure(result),
         "reference_fuel_l_100km" in result.summary.columns,
