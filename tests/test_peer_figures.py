@@ -147,6 +147,24 @@ def test_idle_fuel_over_the_standstill_time_and_stop_start_removes_it():
     _, stopped, table = _run(idle_fuel_l_h=0.8, stop_start=True)
     assert stopped["idle_fuel_l"] == 0.0 and not table["idle_fuel_l"].any()
     assert stopped["fuel_l"] == stopped["traction_fuel_l"]
+    # a share of the standstill time with the engine off (a real system stays on when cold)
+    _, half, _ = _run(idle_fuel_l_h=0.8, stop_start=0.5)
+    assert half["idle_fuel_l"] == pytest.approx(0.4 * 130 / 3600, rel=1e-12)
+
+
+def test_the_idle_rate_can_be_swept_and_solved_for():
+    """The idle rate that explains a measured consumption: a solve over idle_fuel_l_h."""
+    _, s, _ = _run(idle_fuel_l_h=1.2)
+    trip = roadload.cycle_from_frame(_trace(), "trip")
+    scenario = roadload.parse_scenario(
+        {"scenario": "solve", "cycles": [trip], "vehicles": [TABLE1_MAPPING],
+         "studies": [{"id": "idle", "kind": "solve", "vehicle": "ref-1200", "cycle": "trip",
+                      "field": "idle_fuel_l_h", "figure": "fuel_l_100km",
+                      "target": float(s["fuel_l_100km"]), "bounds": [0.0, 5.0]}]}
+    )  # fmt: skip
+    result = roadload.run_scenario(scenario)
+    assert result.failed_studies == []
+    assert result.studies[0].solution == pytest.approx(1.2, rel=1e-6)
 
 
 def test_auxiliary_fuel_over_the_whole_cycle_through_the_engine_efficiency():

@@ -68,6 +68,9 @@ FIELD_LIMITS: dict[str, Limit] = {
     "auxiliary_power_kw": Limit(
         0, 1000, "kW", "a car's alternator and air conditioning take 0.3-3 kW, a bus's 10-30"
     ),
+    "stop_start": Limit(
+        0, 1, "-", "true (1) or false (0), or the share of the standstill time the engine is off"
+    ),
     "payload_kg": Limit(
         0, 1_000_000, "kg", "a van carries about 1 t, a truck 25 t", low_inclusive=False
     ),

@@ -596,10 +596,6 @@ def get(aspect: str, name: str) -> Model:
 # -- the parameters no model owns ---------------------------------------------------
 
 
-STOP_START_LIMIT = Limit(0, 1, "-", "a switch: 1 with stop-start, 0 without")
-"""The range of ``stop_start`` as a parameter (the scenario gives a boolean)."""
-
-
 def _base(name, label, symbol, unit, equation, path=None) -> Parameter:
     return Parameter(name, label, symbol, unit, equation, FIELD_LIMITS[path or name])
 
@@ -625,8 +621,8 @@ VEHICLE_PARAMETERS: tuple[Parameter, ...] = (
              "payload_kg"),
         )
     ),
-    Parameter("stop_start", "Stop-start (1: the engine is off at standstill)", "s", "-",
-              "idle fuel", STOP_START_LIMIT, 0.0),
+    Parameter("stop_start", "Stop-start: share of the standstill the engine is off", "s", "-",
+              "idle fuel", FIELD_LIMITS["stop_start"], 0.0),
 )  # fmt: skip
 """A vehicle's parameters that every vehicle has, whatever its models (the last five
 are optional: their default 0 leaves every figure of the paper's method as it is)."""

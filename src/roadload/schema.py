@@ -17,9 +17,9 @@ import numpy as np
 from pydantic import (
     AfterValidator,
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
-    StrictBool,
     ValidationError,
     create_model,
     field_validator,
@@ -58,6 +58,11 @@ def _not_formula(text: str) -> str:
 
 
 Id = Annotated[str, Field(min_length=1, max_length=80), AfterValidator(_not_formula)]
+
+
+def _switch(value: Any) -> Any:
+    """A boolean switch as the number it stands for (true: 1, false: 0)."""
+    return float(value) if isinstance(value, bool) else value
 
 
 class _Strict(BaseModel):
@@ -243,8 +248,10 @@ class Vehicle(_Strict):
     fuel: FuelSpec
     idle_fuel_l_h: _bounded("idle_fuel_l_h") = 0.0
     """Fuel the engine burns idling [L/h], over the intervals the vehicle stands still."""
-    stop_start: StrictBool = False
-    """True: the engine stops at standstill (no idle fuel)."""
+    stop_start: Annotated[_bounded("stop_start"), BeforeValidator(_switch)] = 0.0
+    """true (1): the engine stops whenever the vehicle stands still, no idle fuel; false
+    (0), the default: it idles; a number between: the share of the standstill time it is
+    off (a real system stays on when cold, or for the air conditioning)."""
     auxiliary_power_kw: _bounded("auxiliary_power_kw") = 0.0
     """A constant load the engine supplies over the whole cycle [kW]."""
     payload_kg: _bounded("payload_kg") | None = None

@@ -47,6 +47,12 @@ def _fields() -> dict[str, str]:
         "recovery_efficiency": "recovery_efficiency",
         "fuel.density_kg_m3": "fuel_density_kg_m3",
         "fuel.gcv_mj_kg": "gcv_mj_kg",
+        # beyond the paper (optional, 0 when not given)
+        "fuel.co2_kg_per_l": "co2_kg_per_l",
+        "idle_fuel_l_h": "idle_fuel_l_h",
+        "stop_start": "stop_start",
+        "auxiliary_power_kw": "auxiliary_power_kw",
+        "payload_kg": "payload_kg",
     }
     for m in (*by_aspect["rolling_resistance"], *by_aspect["rotating_masses"]):
         out |= {m.field_path(p.name): p.name for p in m.parameters}
