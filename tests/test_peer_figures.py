@@ -128,6 +128,8 @@ def test_energy_per_tonne_and_per_payload_tonne():
     assert s["wheel_energy_payload_mj_tkm"] == pytest.approx(work_mj / 0.4 / 1.6, rel=1e-12)
     _, without, _ = _run()
     assert without["wheel_energy_payload_mj_tkm"] == 0.0  # no payload given
+    heavy, _, _ = _run(payload_kg=1200)
+    assert [w.where for w in heavy.warnings] == ["vehicles[0].payload_kg"]
     assert without["wheel_energy_mj_tkm"] == s["wheel_energy_mj_tkm"]
 
 
@@ -185,11 +187,14 @@ def test_auxiliary_fuel_over_the_whole_cycle_through_the_engine_efficiency():
 
 def test_a_custom_fuel_gives_its_own_co2_factor_or_none():
     fuel = {"density_kg_m3": 832.0, "gcv_mj_kg": 45.6, "co2_kg_per_l": 2.5}
-    _, s, table = _run(fuel=fuel)
+    result, s, table = _run(fuel=fuel)
+    assert result.vehicles["ref-1200"].fuel_co2_source == "given in the scenario"
     assert s["co2_g_km"] == pytest.approx(s["fuel_l_100km"] * 2.5 * 10, rel=1e-12)
     assert table["co2_g"].sum() == pytest.approx(s["fuel_l"] * 2500, rel=1e-12)
     _, none, _ = _run(fuel={"density_kg_m3": 832.0, "gcv_mj_kg": 45.6})
     assert none["co2_g_km"] == 0.0  # no factor given
+    builtin, _, _ = _run()
+    assert "EPA-420-F-11-041" in builtin.vehicles["ref-1200"].fuel_co2_source
 
 
 def test_with_nothing_set_the_papers_figures_are_as_before():

@@ -82,7 +82,16 @@ def resolve_vehicle(
         inherited,
         inherited_models(models, parent, own_keys),
         entered_values(vehicle),
+        co2_source(vehicle),
     )
+
+
+def co2_source(vehicle: Vehicle) -> str:
+    """Where the fuel's CO2 factor comes from, "" where it gives none."""
+    fuel = vehicle.fuel
+    if fuel.co2_kg_per_l is None:
+        return ""
+    return fuel.co2_source or "given in the scenario"
 
 
 def optional_parameters(vehicle: Vehicle) -> dict[str, float]:

@@ -104,6 +104,16 @@ def vehicle_warnings(vehicle, file, where: str, top_speed_kmh: float = 0.0) -> l
                     "fraction (0.24, not 24 or 0.0024)",
                 )
             )
+    if vehicle.payload_kg is not None and vehicle.payload_kg >= vehicle.mass_kg:
+        out.append(
+            InputWarning(
+                "payload",
+                file,
+                f"{where}.payload_kg",
+                f"{vehicle.payload_kg:g} kg {who} is not less than mass_kg "
+                f"({vehicle.mass_kg:g} kg), which holds it",
+            )
+        )
     rl = vehicle.road_load
     if rl is not None and rl.f0_n + rl.f1_n_per_kmh * top_speed_kmh < 0:
         rolling = rl.f0_n + rl.f1_n_per_kmh * top_speed_kmh

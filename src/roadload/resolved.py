@@ -36,6 +36,8 @@ class VehicleInputs:
     entered: dict[str, str] = field(default_factory=dict)
     """Parameters the scenario gave in other units, as entered ("27 lbf"), by name; the
     engine reads their SI value (:attr:`parameters`)."""
+    fuel_co2_source: str = ""
+    """Where the fuel's CO2 factor comes from ("" where the fuel gives none)."""
 
     def rows(self) -> list[tuple[Parameter, float]]:
         """Its parameters with their labels, in the order the reports list them."""

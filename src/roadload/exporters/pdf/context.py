@@ -246,6 +246,7 @@ class ModelInfo:
 class Fuel:
     name: str = doc("the fuel's name")
     source: str = doc("where its density and calorific value come from")
+    co2_source: str = doc("where its CO2 factor comes from; empty: it gives none", default="")
 
 
 @dataclass(frozen=True)

@@ -368,7 +368,7 @@ def vehicle_section(vehicle: VehicleInputs, eqs: Equations) -> c.VehicleSection:
         vehicle.name,
         table,
         tuple(models),
-        c.Fuel(vehicle.fuel_name, vehicle.fuel_source),
+        c.Fuel(vehicle.fuel_name, vehicle.fuel_source, vehicle.fuel_co2_source),
     )
 
 
