@@ -254,3 +254,36 @@ def test_the_workbook_formulas_reproduce_the_new_columns_and_figures():
     assert not summary_mismatches(result)[:10]
     for vehicle in result.vehicles.values():
         assert not unused_parameters(vehicle), vehicle.id
+
+
+def test_libreoffice_recalculates_the_new_figures_to_the_engine(tmp_path):
+    """The workbook of vehicles with idle, auxiliary, stop-start, payload and a custom CO2
+    factor, recalculated by LibreOffice: every formula cell equals the engine's (1e-9)."""
+    from _workbook_helpers import mismatches, summary_column
+    from _workbook_helpers import values as sheet_values
+    from lo_recalc import recalculate, require_soffice
+    from roadload.exporters.workbook import write_workbook
+    from roadload.report import report_context
+
+    require_soffice()
+    trip = roadload.cycle_from_frame(_trace(), "trip")
+    vehicles = [
+        {**TABLE1_MAPPING, "id": "van", "payload_kg": 400, "idle_fuel_l_h": 0.8,
+         "auxiliary_power_kw": 2.0},
+        {**TABLE1_MAPPING, "id": "stop-start", "idle_fuel_l_h": 0.8, "stop_start": 0.5,
+         "fuel": {"density_kg_m3": 832.0, "gcv_mj_kg": 45.6, "co2_kg_per_l": 2.5}},
+    ]  # fmt: skip
+    scenario = roadload.parse_scenario(
+        {"scenario": "lo", "cycles": [trip, "udds"], "vehicles": vehicles}
+    )
+    result = roadload.run_scenario(scenario)
+    (path,) = write_workbook(result, tmp_path / "wb", report_context(result))
+    copies = recalculate([path], tmp_path / "recalculated")
+    n, bad = mismatches(path, copies[path], result, column_scale_tol=1e-12)
+    assert n > 0 and not bad, bad
+    summary = sheet_values(copies[path])["Summary"]
+    for name in ("fuel_l_100km", "idle_fuel_l", "auxiliary_fuel_l", "co2_g_km",
+                 "p95_wheel_power_kw", "wheel_energy_payload_mj_tkm"):  # fmt: skip
+        got = summary_column(summary, name)
+        want = result.summary[name].to_numpy(dtype=float)
+        np.testing.assert_allclose(got, want, rtol=1e-9, err_msg=name)
