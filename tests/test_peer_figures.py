@@ -241,7 +241,7 @@ def test_the_workbook_formulas_reproduce_the_new_columns_and_figures():
     trip = roadload.cycle_from_frame(_trace(), "trip")
     vehicles = [
         {**TABLE1_MAPPING, "id": "van", "payload_kg": 400, "idle_fuel_l_h": 0.8,
-         "auxiliary_power_kw": 2.0},
+         "auxiliary_power_kw": 2.0, "recovery_power_kw": 8.0},
         {**TABLE1_MAPPING, "id": "stop-start", "idle_fuel_l_h": 0.8, "stop_start": True,
          "fuel": {"density_kg_m3": 832.0, "gcv_mj_kg": 45.6, "co2_kg_per_l": 2.5}},
         {**TABLE1_MAPPING, "id": "plain"},
@@ -257,8 +257,9 @@ def test_the_workbook_formulas_reproduce_the_new_columns_and_figures():
 
 
 def test_libreoffice_recalculates_the_new_figures_to_the_engine(tmp_path):
-    """The workbook of vehicles with idle, auxiliary, stop-start, payload and a custom CO2
-    factor, recalculated by LibreOffice: every formula cell equals the engine's (1e-9)."""
+    """The workbook of vehicles with idle, auxiliary, stop-start, payload, a recovery power
+    limit and a custom CO2 factor, recalculated by LibreOffice: every formula cell equals
+    the engine's (1e-9)."""
     from _workbook_helpers import mismatches, summary_column
     from _workbook_helpers import values as sheet_values
     from lo_recalc import recalculate, require_soffice
@@ -269,7 +270,7 @@ def test_libreoffice_recalculates_the_new_figures_to_the_engine(tmp_path):
     trip = roadload.cycle_from_frame(_trace(), "trip")
     vehicles = [
         {**TABLE1_MAPPING, "id": "van", "payload_kg": 400, "idle_fuel_l_h": 0.8,
-         "auxiliary_power_kw": 2.0},
+         "auxiliary_power_kw": 2.0, "recovery_power_kw": 8.0},
         {**TABLE1_MAPPING, "id": "stop-start", "idle_fuel_l_h": 0.8, "stop_start": 0.5,
          "fuel": {"density_kg_m3": 832.0, "gcv_mj_kg": 45.6, "co2_kg_per_l": 2.5}},
     ]  # fmt: skip
@@ -283,7 +284,35 @@ def test_libreoffice_recalculates_the_new_figures_to_the_engine(tmp_path):
     assert n > 0 and not bad, bad
     summary = sheet_values(copies[path])["Summary"]
     for name in ("fuel_l_100km", "idle_fuel_l", "auxiliary_fuel_l", "co2_g_km",
-                 "p95_wheel_power_kw", "wheel_energy_payload_mj_tkm"):  # fmt: skip
+                 "p95_wheel_power_kw", "wheel_energy_payload_mj_tkm", "recovered_work_mj",
+                 "recovery_limited_s", "hybrid_fuel_l_100km"):  # fmt: skip
         got = summary_column(summary, name)
         want = result.summary[name].to_numpy(dtype=float)
         np.testing.assert_allclose(got, want, rtol=1e-9, err_msg=name)
+
+
+def test_the_recovery_power_limit_caps_a_constructed_braking_event():
+    """Braking from 20 m/s at 1 m/s2 (20 s): each interval's recoverable work by hand, Eq.
+    (1)-(16) with a constant f_r and gamma; a 48 V machine's 8 kW caps it (W <= P dt)."""
+    flat = {"rolling_resistance": {"model": "constant", "f_r": 0.01},
+            "rotating_masses": {"model": "constant", "gamma": 1.05}}  # fmt: skip
+    _, s, table = _run(**flat, recovery_power_kw=8.0)
+    _, free, free_table = _run(**flat)
+    v_end = np.arange(19.0, -1.0, -1.0)  # the braking intervals end at 19, 18, ... 0 m/s
+    dd = (2 * v_end + 1) / 2  # trapezoid over 1 s
+    force = 0.01 * 1200 * 9.81 * np.sign(v_end) + 0.5 * 1.225 * 0.6 * v_end**2 - 1200 * 1.05
+    recoverable = -force * dd  # W < 0 while braking: recoverable = -W (Eq. 19)
+    rows = slice(181, 201)
+    np.testing.assert_allclose(free_table["recoverable_work_j"][rows], recoverable, rtol=1e-12)
+    capped = np.minimum(recoverable, 8.0 * 1000 * 1.0)
+    np.testing.assert_allclose(table["recovered_work_j"][rows], capped, rtol=1e-12)
+    assert s["recovered_work_mj"] == pytest.approx(capped.sum() / 1e6, rel=1e-12)
+    assert s["recovery_limited_s"] == float((recoverable > 8000).sum()) > 0
+    # Eq. (20) reads the capped work: the saving shrinks in proportion
+    assert s["fuel_saved_l"] == pytest.approx(
+        free["fuel_saved_l"] * s["recovered_work_mj"] / free["recovered_work_mj"], rel=1e-12
+    )
+    assert free["recovered_work_mj"] == free["recoverable_work_mj"]
+    assert free["recovery_limited_s"] == 0.0
+    # the conventional figures do not move
+    assert s["fuel_l"] == free["fuel_l"] and s["recoverable_work_mj"] == free["recoverable_work_mj"]

@@ -36,7 +36,8 @@ def vehicle_with(old: str, new: str) -> str:
             "s.yaml: vehicles[0].mass_kgg: unknown key: did you mean 'mass_kg'? allowed keys are "
             "id, name, mass_kg, drag_coefficient, frontal_area_m2, road_load, "
             "rolling_resistance, rotating_masses, engine_efficiency, driveline_efficiency, "
-            "recovery_efficiency, fuel, idle_fuel_l_h, stop_start, auxiliary_power_kw, payload_kg",
+            "recovery_efficiency, fuel, idle_fuel_l_h, stop_start, auxiliary_power_kw, payload_kg, "
+            "recovery_power_kw",
         ),
         (
             vehicle_with("mass_kg: 1200", "mass_kg: 1200\n    mass_kg: 1300"),

@@ -563,3 +563,19 @@ def work_per_tonne_j(work_j, mass_kg):
     mass_kg = np.asarray(mass_kg, dtype=float)
     given = mass_kg > 0
     return np.where(given, work_j * 1000.0 / np.where(given, mass_kg, 1.0), 0.0)
+
+
+def recovered_work_j(recoverable_work_j, dt_s, recovery_power_kw):
+    """Work [J] the mild hybrid recovers over an interval: Eq. (19)'s, capped by its power.
+
+    W_rec,i = min(W_i,s, P_rec dt_i 1000) where P_rec > 0; with no limit (P_rec = 0)
+    the recoverable work itself.
+    """
+    cap = recovery_power_kw * 1000.0 * dt_s
+    return np.where(recovery_power_kw > 0, np.minimum(recoverable_work_j, cap), recoverable_work_j)
+
+
+def recovery_limited_s(recoverable_work_j, dt_s, recovery_power_kw):
+    """Time [s] of an interval the recovery power limit caps (dt_i, else 0)."""
+    capped = (recovery_power_kw > 0) & (recoverable_work_j > recovery_power_kw * 1000.0 * dt_s)
+    return np.where(capped, dt_s, 0.0)

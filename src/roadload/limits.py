@@ -71,6 +71,13 @@ FIELD_LIMITS: dict[str, Limit] = {
     "stop_start": Limit(
         0, 1, "-", "true (1) or false (0), or the share of the standstill time the engine is off"
     ),
+    "recovery_power_kw": Limit(
+        0,
+        10_000,
+        "kW",
+        "a 48 V machine recovers 10-20 kW, a full hybrid's 50-100 kW",
+        low_inclusive=False,
+    ),
     "payload_kg": Limit(
         0, 1_000_000, "kg", "a van carries about 1 t, a truck 25 t", low_inclusive=False
     ),

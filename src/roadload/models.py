@@ -619,12 +619,14 @@ VEHICLE_PARAMETERS: tuple[Parameter, ...] = (
              "auxiliary_power_kw"),
             ("payload_kg", "Payload (0: not given)", "m_pl", "kg", "energy per payload tonne",
              "payload_kg"),
+            ("recovery_power_kw", "Recovery power limit (0: none)", "P_rec", "kW",
+             "Eq. (20), capped", "recovery_power_kw"),
         )
     ),
     Parameter("stop_start", "Stop-start: share of the standstill the engine is off", "s", "-",
               "idle fuel", FIELD_LIMITS["stop_start"], 0.0),
 )  # fmt: skip
-"""A vehicle's parameters that every vehicle has, whatever its models (the last five
+"""A vehicle's parameters that every vehicle has, whatever its models (the last six
 are optional: their default 0 leaves every figure of the paper's method as it is)."""
 
 CONSTANT_PARAMETERS: tuple[Parameter, ...] = (

@@ -104,6 +104,7 @@ def optional_parameters(vehicle: Vehicle) -> dict[str, float]:
         "stop_start": float(vehicle.stop_start),
         "auxiliary_power_kw": vehicle.auxiliary_power_kw,
         "payload_kg": vehicle.payload_kg or 0.0,
+        "recovery_power_kw": vehicle.recovery_power_kw or 0.0,
     }
 
 

@@ -256,6 +256,8 @@ class Vehicle(_Strict):
     """A constant load the engine supplies over the whole cycle [kW]."""
     payload_kg: _bounded("payload_kg") | None = None
     """The payload [kg] within ``mass_kg``, for the energy per payload tonne."""
+    recovery_power_kw: _bounded("recovery_power_kw") | None = None
+    """The mild hybrid's largest recovery power [kW]: W_rec,i <= P dt; None: no limit."""
 
     @field_validator("fuel", mode="before")
     @classmethod

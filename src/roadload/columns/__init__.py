@@ -307,14 +307,14 @@ COLUMNS: tuple[Column, ...] = (
         computation=_c(
             eq.fuel_saved_l,
             (
-                "recoverable_work_j",
+                "recovered_work_j",
                 "vehicle:fuel_density_kg_m3",
                 "vehicle:gcv_mj_kg",
                 "vehicle:engine_efficiency",
                 "vehicle:driveline_efficiency",
                 "vehicle:recovery_efficiency",
             ),
-            "{recoverable_work_j}/1000000*1000/({vehicle:fuel_density_kg_m3}*{vehicle:gcv_mj_kg}*{vehicle:engine_efficiency}*{vehicle:driveline_efficiency})*{vehicle:recovery_efficiency}*{vehicle:driveline_efficiency}",
+            "{recovered_work_j}/1000000*1000/({vehicle:fuel_density_kg_m3}*{vehicle:gcv_mj_kg}*{vehicle:engine_efficiency}*{vehicle:driveline_efficiency})*{vehicle:recovery_efficiency}*{vehicle:driveline_efficiency}",
         ),
         number_format="0.000000",
     ),

@@ -1,7 +1,8 @@
 """The columns and figures beyond the paper's: the units peers quote, idle and auxiliaries.
 
 Every one is optional in effect: with none of the vehicle's ``idle_fuel_l_h``,
-``auxiliary_power_kw``, ``payload_kg`` (nor a fuel's CO2 factor) given, the idle
+``auxiliary_power_kw``, ``payload_kg``, ``recovery_power_kw`` (nor a fuel's CO2
+factor) given, the idle
 and auxiliary fuels are 0 and every column and figure of the paper's method is
 as it was, to the bit; the new columns follow the paper's ones in the table.
 
@@ -12,6 +13,9 @@ as it was, to the bit; the new columns follow the paper's ones in the table.
   none with ``stop_start``. Auxiliary fuel: ``auxiliary_power_kw`` over the
   whole cycle through eta_ICE only (an engine-driven load does not pass the
   driveline: Eq. (15) without eta_DL).
+- Recovery power limit: ``recovery_power_kw`` caps the work the mild hybrid
+  recovers per interval, W_rec,i = min(W_i,s, P_rec dt) (Eq. (20) then reads it);
+  ``recovery_limited_s`` is the time the limit is active.
 - ``total_fuel_l`` = Eq. (15)'s traction fuel + idle + auxiliary; the summary's
   ``fuel_l`` and ``fuel_l_100km`` (and so the hybrid's) are the totals, the
   paper's traction-only figures are ``traction_fuel_l`` and ``traction_fuel_l_100km``.
@@ -107,6 +111,22 @@ PEER_COLUMNS: tuple[Column, ...] = (
            "IF({vehicle:payload_kg}>0,{traction_work_j}*1000/{vehicle:payload_kg},0)"),
         number_format="0.0",
     ),
+    Column(
+        "recovered_work_j", "J", "W_rec", "work the hybrid recovers: W_i,s capped at P_rec dt",
+        "Eq. (19), min(W_i,s, P_rec dt)",
+        _c(eq.recovered_work_j, ("recoverable_work_j", "dt_s", "vehicle:recovery_power_kw"),
+           "IF({vehicle:recovery_power_kw}>0,MIN({recoverable_work_j},"
+           "{vehicle:recovery_power_kw}*1000*{dt_s}),{recoverable_work_j})"),
+        number_format="0.0",
+    ),
+    Column(
+        "recovery_limited_s", "s", "t_lim", "time the recovery power limit caps the interval",
+        "dt where W_i,s > P_rec dt",
+        _c(eq.recovery_limited_s, ("recoverable_work_j", "dt_s", "vehicle:recovery_power_kw"),
+           "IF(AND({vehicle:recovery_power_kw}>0,"
+           "{recoverable_work_j}>{vehicle:recovery_power_kw}*1000*{dt_s}),{dt_s},0)"),
+        number_format="0.0",
+    ),
 )  # fmt: skip
 """The per-interval columns after the paper's, in order."""
 
@@ -146,6 +166,10 @@ def _identity(value):
     return value
 
 
+def _mj(joules):
+    return joules * 1.0e-6
+
+
 def _mpg(name, unit, description, figure, function, constant) -> SummaryField:
     return SummaryField(
         name, unit, description, "from L/100 km", function, (figure,),
@@ -161,6 +185,11 @@ def _per_distance(name, unit, description, equation, function, energy, formula) 
 PEER_FIELDS: tuple[SummaryField, ...] = (
     SummaryField("traction_fuel_l", "L", "fuel for traction (the paper's Eq. 15)", "Eq. (15)",
                  np.asarray, ("sum:fuel_l",), "SUM({sum:fuel_l})"),
+    SummaryField("recovered_work_mj", "MJ", "work the hybrid recovers (power-capped)",
+                 "Eq. (19), capped", _mj, ("sum:recovered_work_j",),
+                 "SUM({sum:recovered_work_j})/1000000"),
+    SummaryField("recovery_limited_s", "s", "time the recovery power limit is active",
+                 "", np.asarray, ("sum:recovery_limited_s",), "SUM({sum:recovery_limited_s})"),
     SummaryField("idle_fuel_l", "L", "fuel idling at standstill", "q_idle", np.asarray,
                  ("sum:idle_fuel_l",), "SUM({sum:idle_fuel_l})"),
     SummaryField("auxiliary_fuel_l", "L", "fuel for the auxiliary load", "P_aux / eta_ICE",

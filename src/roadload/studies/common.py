@@ -53,6 +53,7 @@ def _fields() -> dict[str, str]:
         "stop_start": "stop_start",
         "auxiliary_power_kw": "auxiliary_power_kw",
         "payload_kg": "payload_kg",
+        "recovery_power_kw": "recovery_power_kw",
     }
     for m in (*by_aspect["rolling_resistance"], *by_aspect["rotating_masses"]):
         out |= {m.field_path(p.name): p.name for p in m.parameters}

@@ -75,7 +75,8 @@ CYCLE_GROUPS = (
     ),
     (
         "Fuel: the paper's traction fuel, idle and auxiliaries (the totals above)",
-        ("traction_fuel_l", "idle_fuel_l", "auxiliary_fuel_l", "traction_fuel_l_100km"),
+        ("traction_fuel_l", "idle_fuel_l", "auxiliary_fuel_l", "traction_fuel_l_100km",
+         "recovered_work_mj", "recovery_limited_s"),
     ),
     (
         "Fuel economy and CO2",
