@@ -218,6 +218,20 @@ def scenarios(draw):
 
 
 FIGURE_NAMES = [f.name for f in SUMMARY_FIELDS]
+PER_DISTANCE = ("fuel_l_100km", "hybrid_fuel_l_100km", "traction_fuel_l_100km", "co2_g_km",
+                "wheel_energy_kwh_100km", "fuel_energy_kwh_100km", "wheel_energy_mj_tkm",
+                "wheel_energy_payload_mj_tkm")  # fmt: skip
+"""Figures per distance: undefined (NaN) on a cycle that covers none."""
+PER_FUEL = {
+    "fuel_saving_pct": "fuel_l",
+    "hybrid_co2_g_km": "fuel_l",
+    "fuel_economy_mpg_us": "fuel_l_100km",
+    "fuel_economy_mpg_uk": "fuel_l_100km",
+    "hybrid_fuel_economy_mpg_us": "hybrid_fuel_l_100km",
+    "hybrid_fuel_economy_mpg_uk": "hybrid_fuel_l_100km",
+}
+"""Figures of the fuel burnt: undefined where none is (miles per gallon: where the
+consumption is not > 0)."""
 
 
 def assert_figures_finite(frame: pd.DataFrame, what: str) -> None:
@@ -230,11 +244,12 @@ def assert_figures_finite(frame: pd.DataFrame, what: str) -> None:
             continue
         values = frame[name].to_numpy(dtype=float)
         undefined = np.zeros(values.size, dtype=bool)
-        if name in ("fuel_l_100km", "hybrid_fuel_l_100km") and "distance_km" in frame:
+        if name in PER_DISTANCE and "distance_km" in frame:
             undefined = frame["distance_km"].to_numpy() == 0
-        elif name == "fuel_saving_pct" and "fuel_l" in frame:
-            undefined = frame["fuel_l"].to_numpy() == 0
-        elif name in ("fuel_l_100km", "hybrid_fuel_l_100km", "fuel_saving_pct"):
+        elif name in PER_FUEL and PER_FUEL[name] in frame:
+            # a share of the fuel, or miles per gallon, of a cycle that burns none
+            undefined = ~(frame[PER_FUEL[name]].to_numpy(dtype=float) > 0)
+        elif name in (*PER_DISTANCE, *PER_FUEL):
             continue  # a solve's table holds the figure without what defines it
         bad = ~np.isfinite(values) & ~undefined
         assert not bad.any(), f"{what}: {name} = {values[bad][:3]}"
