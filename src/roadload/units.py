@@ -72,10 +72,15 @@ def mpg_uk_from_l_100km(fuel_l_100km):
     return _inverse(MPG_UK_L_100KM, fuel_l_100km)
 
 
+MPG_CAP = 1.0e300
+"""The largest fuel economy a consumption gives [mpg]: one that rounds to nothing (1e-298
+L/100 km) would overflow."""
+
+
 def _inverse(constant, value):
     value = np.asarray(value, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(value > 0, constant / value, np.nan)
+        return np.where(value > 0, constant / np.maximum(value, constant / MPG_CAP), np.nan)
 
 
 SPEED_UNITS_TO_KMH = {

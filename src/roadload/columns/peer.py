@@ -145,7 +145,7 @@ def _co2_g_km(co2_g, distance_km):
 def _share(value, part, whole):
     """``value`` x part / whole where whole > 0, else NaN (the hybrid's CO2)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        return _where(whole > 0, value * part / whole)
+        return _where(whole > 0, value * (part / whole))
 
 
 def _kwh_100km_of_mj(energy_mj, distance_km):
