@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .columns import NAMES, ROW_AGGREGATES, SUM_COLUMNS, aggregate, computation
+from .columns import NAMES, ROW_AGGREGATES, ROW_COLUMNS, SUM_COLUMNS, aggregate, computation
 from .cycles import Cycle
 from .models import Model
 from .parameters import constant_parameters, resolve_vehicle
@@ -121,7 +121,7 @@ def sweep_sums(
         raise KeyError(parameter)
     values = np.asarray(values, dtype=float)
     inputs = cycle_inputs(cycle)
-    names = tuple(dict.fromkeys((*SUM_COLUMNS, *(a.partition(":")[2] for a in ROW_AGGREGATES))))
+    names = ROW_COLUMNS
     n = values.size
     out = {name: np.empty(n) for name in SUM_COLUMNS}
     others = {key: np.empty(n) for key in ROW_AGGREGATES}

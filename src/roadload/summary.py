@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .columns import REFERENCE_FIELDS, ROW_AGGREGATES, SUM_COLUMNS, SUMMARY_FIELDS, aggregate
+from .columns import (
+    REFERENCE_FIELDS,
+    ROW_AGGREGATES,
+    ROW_COLUMNS,
+    SUM_COLUMNS,
+    SUMMARY_FIELDS,
+    aggregate,
+)
 from .schema import Reference
 
 SUMMARY_COLUMNS = ("scenario", "vehicle", "cycle", *(f.name for f in SUMMARY_FIELDS))
@@ -19,12 +26,6 @@ PHASE_COLUMNS = (
     *(f.name for f in SUMMARY_FIELDS),
 )
 REFERENCE_COLUMNS = tuple(f.name for f in REFERENCE_FIELDS)
-
-
-ROW_COLUMNS: tuple[str, ...] = tuple(
-    dict.fromkeys((*SUM_COLUMNS, *(a.partition(":")[2] for a in ROW_AGGREGATES)))
-)
-"""The per-interval columns the summary reads."""
 
 
 def figures_from_sums(sums: dict, others) -> dict:

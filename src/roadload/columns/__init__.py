@@ -9,6 +9,10 @@ the workbook and the PDF read it too, so a column cannot mean one thing in the
 CSV and another in the workbook. Each :class:`SummaryField` likewise carries
 its computation from the column sums and its workbook formula.
 
+The paper's columns and figures are here; those beyond the paper (the units peers
+quote, idle and auxiliary loads, the recovery power limit) in :mod:`.peer`, after
+them; the records' classes in :mod:`.records`.
+
 Formula templates
 -----------------
 ``{col}`` is the cell of column ``col`` in the same row, ``{col@prev}`` the
@@ -593,6 +597,12 @@ ROW_AGGREGATES: tuple[str, ...] = tuple(
 )
 """The other aggregates of the rows the summary reads (``max:col``, ``p95:col``): the
 largest wheel force, the peak and 95th percentile of the wheel power."""
+
+
+ROW_COLUMNS: tuple[str, ...] = tuple(
+    dict.fromkeys((*SUM_COLUMNS, *(a.partition(":")[2] for a in ROW_AGGREGATES)))
+)
+"""Every per-interval column the summary reads (summed, or its largest or 95th percentile)."""
 
 
 def aggregate(key: str, rows, axis=None):
