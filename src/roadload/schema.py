@@ -17,6 +17,7 @@ import numpy as np
 from pydantic import (
     AfterValidator,
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
     ValidationError,
@@ -57,6 +58,11 @@ def _not_formula(text: str) -> str:
 
 
 Id = Annotated[str, Field(min_length=1, max_length=80), AfterValidator(_not_formula)]
+
+
+def _switch(value: Any) -> Any:
+    """A boolean switch as the number it stands for (true: 1, false: 0)."""
+    return float(value) if isinstance(value, bool) else value
 
 
 class _Strict(BaseModel):
@@ -175,6 +181,9 @@ class FuelSpec(_Strict):
     density_kg_m3: _bounded("fuel.density_kg_m3")
     gcv_mj_kg: _bounded("fuel.gcv_mj_kg")
     source: str = "given in the scenario"
+    co2_kg_per_l: _bounded("fuel.co2_kg_per_l") | None = None
+    """Tank-to-wheel CO2 [kg/L]; None: not given (the CO2 figures are then 0)."""
+    co2_source: str = ""
 
 
 class Constants(_Strict):
@@ -237,6 +246,18 @@ class Vehicle(_Strict):
     driveline_efficiency: _bounded("driveline_efficiency")
     recovery_efficiency: _bounded("recovery_efficiency")
     fuel: FuelSpec
+    idle_fuel_l_h: _bounded("idle_fuel_l_h") = 0.0
+    """Fuel the engine burns idling [L/h], over the intervals the vehicle stands still."""
+    stop_start: Annotated[_bounded("stop_start"), BeforeValidator(_switch)] = 0.0
+    """true (1): the engine stops whenever the vehicle stands still, no idle fuel; false
+    (0), the default: it idles; a number between: the share of the standstill time it is
+    off (a real system stays on when cold, or for the air conditioning)."""
+    auxiliary_power_kw: _bounded("auxiliary_power_kw") = 0.0
+    """A constant load the engine supplies over the whole cycle [kW]."""
+    payload_kg: _bounded("payload_kg") | None = None
+    """The payload [kg] within ``mass_kg``, for the energy per payload tonne."""
+    recovery_power_kw: _bounded("recovery_power_kw") | None = None
+    """The mild hybrid's largest recovery power [kW]: W_rec,i <= P dt; None: no limit."""
 
     @field_validator("fuel", mode="before")
     @classmethod
@@ -257,6 +278,8 @@ class Vehicle(_Strict):
                 density_kg_m3=fuel.density_kg_m3,
                 gcv_mj_kg=fuel.gcv_mj_kg,
                 source=fuel.source,
+                co2_kg_per_l=fuel.co2_kg_per_l,
+                co2_source=fuel.co2_source,
             )
         return value
 
