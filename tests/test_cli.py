@@ -65,10 +65,12 @@ def test_writes_the_tables_of_a_shipped_scenario(tmp_path):
     assert run(SCENARIOS / "paper_table1.yaml", "-o", tmp_path, "-f", "csv", "-q").stderr == ""
 
 
-def test_a_folder_argument_takes_its_yaml_files(tmp_path):
+def test_a_folder_argument_takes_its_yaml_files_and_workbooks(tmp_path):
     result = run(SCENARIOS, "--out", tmp_path, "--format", "csv")
     assert result.exit_code == 0, result.stderr
-    expected = {roadload.load_scenario(p).id for p in SCENARIOS.glob("*.yaml")}
+    files = [*SCENARIOS.glob("*.yaml"), *SCENARIOS.glob("*.xlsx")]
+    assert any(p.suffix == ".xlsx" for p in files)  # the shipped input workbook
+    expected = {roadload.read_scenario(p).id for p in files}
     assert {p.name for p in tmp_path.iterdir()} == expected
 
 
