@@ -117,7 +117,7 @@ def test_every_combination_of_models_computes_every_column(rolling, rotating, ro
     chosen = (rotating,) if road_load else (rolling, rotating)
     scenario = scenario_of(vehicle_with(*chosen, road_load=road_load))
     inputs = resolve_vehicle(scenario.vehicles[0])
-    expected = {"rotating_masses": rotating.name}
+    expected = {"rotating_masses": rotating.name, "recovery": "unlimited"}
     if road_load:
         expected["road_terms"] = "road_load"
     else:
@@ -283,6 +283,12 @@ def test_the_pdf_shows_every_models_equations_and_parameters():
         for i, (r, g) in enumerate(itertools.zip_longest(rolling, rotating, fillvalue=rotating[0]))
     ]
     vehicles.append({**vehicle_with(rotating[0], road_load=True), "id": "coast"})
+    # the recovery models: chosen by the fields a vehicle gives (issue 12)
+    vehicles.append({**vehicle_with(rotating[0]), "id": "capped", "recovery_power_kw": 10})
+    battery = {"usable_energy_kwh": 0.5, "assist_power_kw": 10}
+    vehicles.append(
+        {**vehicle_with(rotating[0]), "id": "battery", "recovery_power_kw": 10, "battery": battery}
+    )
     result = roadload.run_scenario(scenario_of(*vehicles))
     report, _ = document(result, report_context(result))
     html = render_html(report)

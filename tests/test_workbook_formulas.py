@@ -77,6 +77,12 @@ def every_model_vehicle() -> list[dict]:
                 "rotating_masses": model_block(rm),
             }
         )
+    # the recovery models (issue 12), chosen by the fields given: a power cap, and a
+    # battery small enough to fill and to empty on these cycles
+    hybrid = {**BASE, **TERMS["drag"], "recovery_power_kw": 20.0}
+    out.append({"id": "recovery-capped", **hybrid})
+    battery = {"usable_energy_kwh": 0.02, "start_soc": 0.3, "assist_power_kw": 5.0}
+    out.append({"id": "recovery-battery", **hybrid, "battery": battery})
     return out
 
 

@@ -136,6 +136,8 @@ MODEL_EQUATIONS_AFTER: dict[str, str] = {
     "rolling_resistance": "2",
     "road_terms": "2",
     "rotating_masses": "6",
+    "recovery": "20",
 }
 """Aspect -> the method's equation its models' equations follow in the report, in this
-order (Eq. (3)-(5) refine Eq. (2); Eq. (7), (8) give the gamma of Eq. (1))."""
+order (Eq. (3)-(5) refine Eq. (2); Eq. (7), (8) give the gamma of Eq. (1); the
+recovery limits refine Eq. (19)-(20))."""

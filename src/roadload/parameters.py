@@ -25,12 +25,20 @@ def vehicle_models(vehicle: Vehicle) -> dict[str, reg.Model]:
     for aspect in ("rolling_resistance", "rotating_masses"):
         if aspect not in road_terms.replaces:
             out[aspect] = reg.get(aspect, getattr(vehicle, aspect).model)
+    out["recovery"] = reg.get("recovery", recovery_model_name(vehicle))
     return out
 
 
-def _holder(vehicle: Vehicle, model: reg.Model):
+def recovery_model_name(vehicle: Vehicle) -> str:
+    """The recovery model the vehicle's fields choose: a battery, a power cap, or neither."""
+    if vehicle.battery is not None:
+        return "battery"
+    return "capped" if vehicle.recovery_power_kw is not None else "unlimited"
+
+
+def _field(vehicle: Vehicle, path: str):
     obj = vehicle
-    for part in filter(None, model.field_prefix.split(".")):
+    for part in path.split("."):
         obj = getattr(obj, part)
     return obj
 
@@ -39,8 +47,7 @@ def field_heads(models: dict[str, reg.Model]) -> dict[str, str]:
     """The top-level YAML key each parameter of a vehicle with ``models`` sits under."""
     heads = {"fuel_density_kg_m3": "fuel", "gcv_mj_kg": "fuel"}
     for model in models.values():
-        head = model.field_prefix.split(".")[0]
-        heads |= {p.name: head or p.name for p in model.parameters}
+        heads |= {p.name: model.field_path(p.name).split(".")[0] for p in model.parameters}
     return heads
 
 
@@ -62,8 +69,7 @@ def resolve_vehicle(
     }
     out = {"mass_kg": vehicle.mass_kg}
     for aspect, model in models.items():
-        holder = _holder(vehicle, model)
-        out.update((p.name, getattr(holder, p.name)) for p in model.parameters)
+        out.update((p.name, _field(vehicle, model.field_path(p.name))) for p in model.parameters)
         if aspect == "road_terms":
             out.update(base)
     heads = field_heads(models)

@@ -96,6 +96,10 @@ for _path, _limit in FIELD_LIMITS.items():
     LIMITS[_path] = _limit
     if _path == "fuel.gcv_mj_kg":  # the models' parameters after the fuel's
         LIMITS.update(_MODEL_LIMITS)
+# the mild hybrid's limits (issue 12): the recovery models' parameters
+LIMITS.update(
+    (m.field_path(p.name), p.limit) for m in models.of_aspect("recovery") for p in m.parameters
+)
 """Every numeric input's range, by field path (a vehicle's fields without the
 ``vehicles[i].`` prefix). The schema's types below are built from this table;
 the workbook's data validation and the documentation read it too."""
@@ -167,6 +171,22 @@ def default_of(aspect: str) -> BaseModel:
 RollingResistance = model_union("rolling_resistance")
 RotatingMasses = model_union("rotating_masses")
 
+
+def _battery_class() -> type[BaseModel]:
+    """``battery:``, the battery model's parameters under it (issue 12)."""
+    model = models.get("recovery", "battery")
+    fields: dict[str, Any] = {
+        p.name: (Annotated[float, p.limit.field()], ... if p.default is None else p.default)
+        for p in model.parameters
+        if model.field_path(p.name).startswith(model.field_prefix)
+    }
+    cls = create_model("Battery", __base__=_Strict, __module__=__name__, **fields)
+    cls.__doc__ = "A mild hybrid's battery: " + model.summary
+    return cls
+
+
+Battery = _battery_class()
+
 # -- fuel, constants, vehicles ---------------------------------------------
 
 
@@ -237,6 +257,9 @@ class Vehicle(_Strict):
     driveline_efficiency: _bounded("driveline_efficiency")
     recovery_efficiency: _bounded("recovery_efficiency")
     fuel: FuelSpec
+    # the mild hybrid's limits (issue 12); none given: the paper's unlimited recovery
+    recovery_power_kw: _bounded("recovery_power_kw") | None = None
+    battery: Battery | None = None  # type: ignore[valid-type]
 
     @field_validator("fuel", mode="before")
     @classmethod
@@ -279,6 +302,10 @@ class Vehicle(_Strict):
             ]
             if missing:
                 raise ValueError("needs " + " and ".join(missing) + " (or road_load coefficients)")
+        if self.battery is not None and self.recovery_power_kw is None:
+            raise ValueError(
+                "a battery needs recovery_power_kw, the power of the machine that charges it"
+            )
         return self
 
 

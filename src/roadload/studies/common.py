@@ -53,6 +53,8 @@ def _fields() -> dict[str, str]:
     others = [m for m in by_aspect["road_terms"] if m is not default_terms]
     out |= {m.field_path(p.name): p.name for m in others for p in m.parameters}
     out |= {f"constants.{p.name}": p.name for p in models.CONSTANT_PARAMETERS}
+    # the mild hybrid's limits (issue 12)
+    out |= {m.field_path(p.name): p.name for m in by_aspect["recovery"] for p in m.parameters}
     return out
 
 

@@ -29,8 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import equations as eq
-from .limits import FIELD_LIMITS, Limit
+from .. import equations as eq
+from ..limits import FIELD_LIMITS, Limit
 
 
 @dataclass(frozen=True)
@@ -97,6 +97,7 @@ ASPECTS: dict[str, Aspect] = {
         Aspect("rolling_resistance", "Rolling resistance", "rolling_resistance"),
         Aspect("rotating_masses", "Rotating masses", "rotating_masses"),
         Aspect("road_terms", "Rolling and aerodynamic terms", None),
+        Aspect("recovery", "Braking recovery", None),
     )
 }
 
@@ -123,6 +124,8 @@ class Model:
     check: Callable[[dict], str | None] | None = None
     """A check of its parameters together (each one's range aside): the problem in words,
     or None. The schema runs it on every vehicle that chooses the model."""
+    paths: dict[str, str] = field(default_factory=dict)
+    """Field paths of parameters that are not under :attr:`field_prefix`, by name."""
 
     @property
     def key(self) -> tuple[str, str]:
@@ -130,7 +133,7 @@ class Model:
 
     def field_path(self, parameter: str) -> str:
         """The field path of one of its parameters ("rolling_resistance.mu_s")."""
-        return f"{self.field_prefix}{parameter}"
+        return self.paths.get(parameter, f"{self.field_prefix}{parameter}")
 
 
 def over_cycle(value, speed_kmh):
@@ -568,7 +571,10 @@ ROAD_TERMS: tuple[Model, ...] = (
     ),
 )
 
-MODELS: tuple[Model, ...] = (*ROLLING_RESISTANCE, *ROTATING_MASSES, *ROAD_TERMS)
+# the recovery models (issue 12): their own module, which reads the records above
+from .recovery import RECOVERY  # noqa: E402
+
+MODELS: tuple[Model, ...] = (*ROLLING_RESISTANCE, *ROTATING_MASSES, *ROAD_TERMS, *RECOVERY)
 """Every model, by aspect in the order reports list them."""
 
 BY_KEY: dict[tuple[str, str], Model] = {m.key: m for m in MODELS}
@@ -622,14 +628,15 @@ CONSTANT_PARAMETERS: tuple[Parameter, ...] = (
 
 
 def _parameters_in_order() -> dict[str, Parameter]:
-    """Mass, the drag terms, the rest of the base, road load, then the f_r and gamma models."""
+    """Mass, the drag terms, the rest of the base, road load, the f_r and gamma models, then
+    the recovery models."""
     base = {p.name: p for p in VEHICLE_PARAMETERS}
     drag, road_load = (BY_KEY[("road_terms", n)] for n in ("drag", "road_load"))
     out: dict[str, Parameter] = {"mass_kg": base.pop("mass_kg")}
     out.update((p.name, p) for p in drag.parameters)
     out.update(base)
     out.update((p.name, p) for p in road_load.parameters)
-    for m in (*ROLLING_RESISTANCE, *ROTATING_MASSES):
+    for m in (*ROLLING_RESISTANCE, *ROTATING_MASSES, *RECOVERY):
         for p in m.parameters:
             out.setdefault(p.name, p)
     return out
