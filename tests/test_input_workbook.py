@@ -277,7 +277,11 @@ def test_the_fuel_dropdown_lists_every_builtin_fuel_and_custom(template):
 
 def test_every_model_parameter_has_its_column():
     keys = set(VEHICLES.keys())
-    assert {p.name for m in models.MODELS for p in m.parameters} <= keys
+    # the recovery models' parameters (issue 12) are YAML-only until the input workbook
+    # takes them (models.RECOVERY_PARAMETERS)
+    chosen = [m for m in models.MODELS if m.aspect != "recovery"]
+    assert {p.name for m in chosen for p in m.parameters} <= keys
+    assert not {p.name for p in models.RECOVERY_PARAMETERS} & keys
 
 
 # -- bad input, each named by its cell ---------------------------------------------

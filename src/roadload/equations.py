@@ -618,10 +618,21 @@ def battery_delivery_j(traction_work_j, dt_s, battery_energy_j, driveline_effici
     return np.minimum(np.minimum(assist, traction_work_j / driveline_efficiency), prev)
 
 
-def battery_fuel_saved_l(battery_delivery_j, fuel_density_kg_m3, gcv_mj_kg, engine_efficiency):
-    """Fuel Q_i,s [L] the battery's delivery displaces, (B1): d [MJ] 1000 / (rho GCV eta_ICE)."""
+def battery_fuel_saved_l(battery_delivery_j, fuel_l, fuel_density_kg_m3, gcv_mj_kg,
+                         engine_efficiency):  # fmt: skip
+    """Fuel Q_i,s [L] the battery's delivery displaces, (B1): d [MJ] 1000 / (rho GCV eta_ICE).
+
+    At most the interval's fuel Q_i, Eq. (15): d eta_DL <= W+ makes it so but for the
+    rounding of the two expressions, which the MIN removes (Q_i - Q_i,s >= 0 exactly).
+    """
+    return np.minimum(_fuel_equivalent_l(battery_delivery_j, fuel_density_kg_m3, gcv_mj_kg,
+                                         engine_efficiency), fuel_l)  # fmt: skip
+
+
+def _fuel_equivalent_l(energy_j, fuel_density_kg_m3, gcv_mj_kg, engine_efficiency):
+    """Fuel [L] the engine burns for ``energy_j`` at its shaft: E [MJ] 1000 / (rho GCV eta)."""
     per_mj = fuel_density_kg_m3 * gcv_mj_kg * engine_efficiency
-    return battery_delivery_j / 1.0e6 * 1000.0 / per_mj
+    return energy_j / 1.0e6 * 1000.0 / per_mj
 
 
 def charge_sustaining_fuel_l(battery_delivery_j, battery_charge_j, fuel_density_kg_m3, gcv_mj_kg,
@@ -631,7 +642,7 @@ def charge_sustaining_fuel_l(battery_delivery_j, battery_charge_j, fuel_density_
     (d_i - c_i) [MJ] 1000 / (rho GCV eta_ICE); its sum over the cycle is
     (E_0 - E_end) [MJ] 1000 / (rho GCV eta_ICE).
     """
-    return battery_fuel_saved_l(
+    return _fuel_equivalent_l(
         battery_delivery_j - battery_charge_j, fuel_density_kg_m3, gcv_mj_kg, engine_efficiency
     )
 

@@ -628,15 +628,14 @@ CONSTANT_PARAMETERS: tuple[Parameter, ...] = (
 
 
 def _parameters_in_order() -> dict[str, Parameter]:
-    """Mass, the drag terms, the rest of the base, road load, the f_r and gamma models, then
-    the recovery models."""
+    """Mass, the drag terms, the rest of the base, road load, then the f_r and gamma models."""
     base = {p.name: p for p in VEHICLE_PARAMETERS}
     drag, road_load = (BY_KEY[("road_terms", n)] for n in ("drag", "road_load"))
     out: dict[str, Parameter] = {"mass_kg": base.pop("mass_kg")}
     out.update((p.name, p) for p in drag.parameters)
     out.update(base)
     out.update((p.name, p) for p in road_load.parameters)
-    for m in (*ROLLING_RESISTANCE, *ROTATING_MASSES, *RECOVERY):
+    for m in (*ROLLING_RESISTANCE, *ROTATING_MASSES):
         for p in m.parameters:
             out.setdefault(p.name, p)
     return out
@@ -645,6 +644,18 @@ def _parameters_in_order() -> dict[str, Parameter]:
 ALL_VEHICLE_PARAMETERS: tuple[Parameter, ...] = tuple(_parameters_in_order().values())
 """Every vehicle parameter in the order reports list them (a vehicle has a subset)."""
 
+
+RECOVERY_PARAMETERS: tuple[Parameter, ...] = tuple(
+    {p.name: p for m in RECOVERY for p in m.parameters}.values()
+)
+"""The recovery models' parameters (issue 12): the recovery power limit and the battery's.
+Not in :data:`ALL_VEHICLE_PARAMETERS` yet: the input workbook (:mod:`roadload.workbooks`)
+has a column for each of those and takes no battery yet."""
+
+REPORTED_VEHICLE_PARAMETERS: tuple[Parameter, ...] = (*ALL_VEHICLE_PARAMETERS,
+                                                      *RECOVERY_PARAMETERS)  # fmt: skip
+"""Every vehicle parameter the reports list (the report workbook has a cell for each)."""
+
 PARAMETER_BY_NAME: dict[str, Parameter] = {
-    p.name: p for p in (*ALL_VEHICLE_PARAMETERS, *CONSTANT_PARAMETERS)
+    p.name: p for p in (*REPORTED_VEHICLE_PARAMETERS, *CONSTANT_PARAMETERS)
 }

@@ -131,8 +131,8 @@ def _battery_computations() -> dict[str, Computation]:
             _t("MIN($wanted,$start)"),
         ),
         "fuel_saved_l": Computation(
-            eq.battery_fuel_saved_l, ("battery_delivery_j", *_FUEL),
-            _t("{battery_delivery_j}/1000000*1000/($eta)"),
+            eq.battery_fuel_saved_l, ("battery_delivery_j", "fuel_l", *_FUEL),
+            _t("MIN({battery_delivery_j}/1000000*1000/($eta),{fuel_l})"),
         ),
         "charge_sustaining_fuel_l": Computation(
             eq.charge_sustaining_fuel_l, ("battery_delivery_j", "battery_charge_j", *_FUEL),

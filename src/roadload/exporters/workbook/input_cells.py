@@ -9,7 +9,7 @@ else the registry's default, else an empty cell (required, unknown).
 
 from __future__ import annotations
 
-from ...models import ALL_VEHICLE_PARAMETERS, Model, of_aspect
+from ...models import REPORTED_VEHICLE_PARAMETERS, Model, of_aspect
 from ...resolved import VehicleInputs
 from .layout import SWITCHABLE_ASPECTS
 
@@ -38,7 +38,7 @@ def cell_parameters(vehicle: VehicleInputs) -> dict[str, float | None]:
         for model in of_aspect(aspect):
             for p in model.parameters:
                 values.setdefault(p.name, p.default)
-    order = [p.name for p in ALL_VEHICLE_PARAMETERS]
+    order = [p.name for p in REPORTED_VEHICLE_PARAMETERS]
     return dict(sorted(values.items(), key=lambda kv: order.index(kv[0])))
 
 

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 from ...columns import COLUMNS
 from ...errors import ExportError
-from ...models import ALL_VEHICLE_PARAMETERS, CONSTANT_PARAMETERS
+from ...models import CONSTANT_PARAMETERS, REPORTED_VEHICLE_PARAMETERS
 
 FIXED_SHEETS = ("Summary", "Parameters", "About", "Studies", "roadload")
 """Sheet names the exporter uses itself; vehicle x cycle sheets never take them."""
@@ -139,7 +139,7 @@ def defined_names(vehicle_ids: Sequence[str]) -> dict[str, dict[str, str]]:
         base = _name_prefix(vid)
         prefix, k = base, 1
         while True:
-            keys = [p.name for p in ALL_VEHICLE_PARAMETERS] + list(VEHICLE_TEXT_KEYS)
+            keys = [p.name for p in REPORTED_VEHICLE_PARAMETERS] + list(VEHICLE_TEXT_KEYS)
             keys += [k(a) for a in SWITCHABLE_ASPECTS for k in (model_key, index_key)]
             names = {key: f"{prefix}_{key}" for key in keys}
             if not any(n.casefold() in used for n in names.values()):

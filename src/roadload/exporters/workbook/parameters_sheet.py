@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from xlsxwriter.utility import xl_col_to_name
 
-from ...models import ALL_VEHICLE_PARAMETERS, ASPECTS, MODELS, Parameter, of_aspect
+from ...models import ASPECTS, MODELS, REPORTED_VEHICLE_PARAMETERS, Parameter, of_aspect
 from ...resolved import VehicleInputs, constant_rows
 from ...run import ScenarioResult
 from .formats import Formats, fit_row, print_setup, write_strings
@@ -218,7 +218,7 @@ def write_parameters(wb, ws, f: Formats, result: ScenarioResult, names, state) -
     row = _write_text_row(wb, ws, f, row, ("Fuel data source", "fuel_source"), vehicles, names,
                           state)  # fmt: skip
     cells = _Cells(vehicles)
-    for p in ALL_VEHICLE_PARAMETERS:
+    for p in REPORTED_VEHICLE_PARAMETERS:
         _write_parameter_row(wb, ws, f, row, p, cells, names, state)
         row += 1
     row = _write_constants(wb, ws, f, row + 1, result.constants, state)
