@@ -265,3 +265,21 @@ def test_with_nothing_set_the_papers_figures_are_unchanged():
         assert (table[name] == 0).all(), name
     assert (result.summary["cs_hybrid_fuel_l"] == result.summary["hybrid_fuel_l"]).all()
     assert (result.summary["battery_delta_mj"] == 0).all()
+
+
+def test_a_battery_that_never_fills_sustains_charge_at_the_capped_models_figure():
+    """Corrected for what it borrowed, a battery that takes in every recovered joule
+    saves what Eq. (20) credits for them at once: the capped model's fuel."""
+    big = {"usable_energy_kwh": 0.5, "start_soc": 0.5, "assist_power_kw": 10.0}
+    result = run(
+        vehicle("capped", recovery_power_kw=12),
+        vehicle("batt", recovery_power_kw=12, battery=big),
+        cycles=("ftp75",),
+    )
+    rows = result.summary.set_index("vehicle")
+    assert rows.loc["batt", "battery_full_s"] == 0
+    assert rows.loc["batt", "battery_delta_mj"] < 0  # it borrowed: the raw saving flatters
+    assert rows.loc["batt", "hybrid_fuel_l"] < rows.loc["capped", "hybrid_fuel_l"]
+    assert rows.loc["batt", "cs_hybrid_fuel_l"] == pytest.approx(
+        rows.loc["capped", "hybrid_fuel_l"], rel=1e-12
+    )
