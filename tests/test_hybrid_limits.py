@@ -204,12 +204,20 @@ def test_a_sweep_of_the_cap_through_the_battery_equals_single_runs():
         yaml.safe_dump({"scenario": "s", "cycles": [STOP_AND_GO], "vehicles": [batt]})
     )
     cycle = scenario.cycles[0]
-    sums, _ = sweep_sums(cycle, scenario.vehicles[0], None, "recovery_power_kw", [5.0, 15.0])
-    for k, p in enumerate((5.0, 15.0)):
-        single = run(vehicle("batt", recovery_power_kw=p, battery=BATTERY), cycles=(STOP_AND_GO,))
-        table = single.table("batt", "stop_and_go")
-        for name in ("fuel_saved_l", "battery_charge_j", "battery_empty_s"):
-            assert sums[name][k] == pytest.approx(table[name].sum(), rel=1e-12, abs=1e-12)
+    for field, values in (
+        ("recovery_power_kw", (5.0, 15.0)),
+        ("usable_energy_kwh", (0.005, 0.05)),
+        ("start_soc", (0.0, 1.0)),
+        ("assist_power_kw", (2.0, 20.0)),
+    ):
+        sums, _ = sweep_sums(cycle, scenario.vehicles[0], None, field, values)
+        for k, value in enumerate(values):
+            fields = {"recovery_power_kw": 15, "battery": dict(BATTERY)}
+            (fields if field == "recovery_power_kw" else fields["battery"])[field] = value
+            single = run(vehicle("batt", **fields), cycles=(STOP_AND_GO,))
+            table = single.table("batt", "stop_and_go")
+            for name in ("fuel_saved_l", "battery_charge_j", "battery_empty_s", "battery_full_s"):
+                assert sums[name][k] == pytest.approx(table[name].sum(), rel=1e-12, abs=1e-12)
 
 
 # -- the schema and the paper's figures ----------------------------------------------

@@ -564,7 +564,7 @@ def _before(energy_j, start_j):
     """E_(i-1) of every row: the start energy on the first, the row before on the others."""
     energy_j = np.asarray(energy_j, dtype=float)
     prev = np.empty_like(energy_j)
-    prev[..., 0] = np.broadcast_to(start_j, energy_j.shape[:-1])
+    prev[..., 0] = np.broadcast_to(start_j, energy_j.shape)[..., 0]
     prev[..., 1:] = energy_j[..., :-1]
     return prev
 
