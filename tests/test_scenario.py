@@ -36,7 +36,7 @@ def vehicle_with(old: str, new: str) -> str:
             "s.yaml: vehicles[0].mass_kgg: unknown key: did you mean 'mass_kg'? allowed keys are "
             "id, name, mass_kg, drag_coefficient, frontal_area_m2, road_load, "
             "rolling_resistance, rotating_masses, engine_efficiency, driveline_efficiency, "
-            "recovery_efficiency, fuel",
+            "recovery_efficiency, fuel, recovery_power_kw, battery",
         ),
         (
             vehicle_with("mass_kg: 1200", "mass_kg: 1200\n    mass_kg: 1300"),
@@ -282,6 +282,10 @@ def scenario_with(path: str, value) -> tuple[dict, str]:
         vehicle["road_load"] = {**(ROAD_LOAD_SI if leaf in ROAD_LOAD_SI else ROAD_LOAD_US)}
         vehicle["road_load"][leaf] = value
         return doc, f"vehicles[0].road_load.{leaf}"
+    if head == "battery":  # a battery needs the recovery power limit (issue 12)
+        vehicle["recovery_power_kw"] = 10.0
+        vehicle["battery"] = {"usable_energy_kwh": 0.5, "assist_power_kw": 10.0, leaf: value}
+        return doc, f"vehicles[0].battery.{leaf}"
     if head == "constants":
         doc["constants"] = {leaf: value}
         return doc, f"constants.{leaf}"
