@@ -498,7 +498,8 @@ def test_layout_formats_and_print_setup(written):
         assert sheet.sheet_properties.pageSetUpPr.fitToPage, title
         assert sheet.print_area, title
     # the data sheets print their charts, not 1800 rows
-    assert "!$AJ$1:" in ws.print_area
+    charts = xlsxwriter.utility.xl_col_to_name(layout.CHART_COL)  # right of the columns
+    assert f"!${charts}$1:" in ws.print_area
     wb.close()
     with zipfile.ZipFile(path) as z:
         charts = [n for n in z.namelist() if re.match(r"xl/charts/chart\d+\.xml$", n)]

@@ -84,8 +84,7 @@ def _same(value):
 
 
 def _eq20(work: str) -> Computation:
-    args = (work, *_FUEL[:2], "vehicle:engine_efficiency", "vehicle:driveline_efficiency",
-            "vehicle:recovery_efficiency")  # fmt: skip
+    args = (work, *_FUEL, "vehicle:driveline_efficiency", "vehicle:recovery_efficiency")
     return Computation(eq.fuel_saved_l, args, Template(_EQ20).substitute(work=work))
 
 
