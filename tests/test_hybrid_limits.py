@@ -291,3 +291,26 @@ def test_a_battery_that_never_fills_sustains_charge_at_the_capped_models_figure(
     assert rows.loc["batt", "cs_hybrid_fuel_l"] == pytest.approx(
         rows.loc["capped", "hybrid_fuel_l"], rel=1e-12
     )
+
+
+def test_libreoffice_recalculates_the_cap_and_the_battery_to_the_engine(tmp_path):
+    """The workbook's live formulas (the recursion through the row before included),
+    recalculated by LibreOffice, give the engine's numbers on every formula cell."""
+    from _workbook_helpers import mismatches
+    from lo_recalc import recalculate, require_soffice
+    from roadload.exporters.workbook import write_workbook
+    from roadload.report import report_context
+
+    require_soffice()
+    small = {**BATTERY, "usable_energy_kwh": 0.01}
+    result = run(
+        vehicle("paper"),
+        vehicle("capped", recovery_power_kw=10),
+        vehicle("batt", recovery_power_kw=15, battery=small),
+        cycles=(STOP, STOP_AND_GO),
+    )
+    assert (result.summary.set_index("vehicle").loc["batt", "battery_full_s"] > 0).all()
+    (path,) = write_workbook(result, tmp_path / "written", report_context(result))
+    copy = recalculate([path], tmp_path / "recalculated")[path]
+    checked, bad = mismatches(path, copy, result)
+    assert checked > 1000 and not bad, bad
