@@ -2,8 +2,10 @@
 
 A model is a choice a vehicle makes for one *aspect* of the method: how its
 rolling resistance coefficient f_r depends on speed, how its rotating masses
-enter through gamma, and whether its rolling and aerodynamic terms come from
-Eq. (2)-(5) or from coast-down road-load coefficients. Each record carries
+enter through gamma, whether its rolling and aerodynamic terms come from
+Eq. (2)-(5) or from coast-down road-load coefficients, and how its mild hybrid
+recovers braking work (:mod:`.recovery`: the paper's unlimited Eq. (19)-(20), a
+power cap, a battery). Each record carries
 
 - its parameters, with label, symbol, unit, range (:class:`~roadload.limits.Limit`)
   and default, from which :mod:`roadload.schema` builds the pydantic class;
