@@ -111,6 +111,12 @@ def vehicles(draw, i: int, wild: bool):
     model = draw(st.sampled_from(["speed_based", "gear_ratio", "constant"]))
     leaf = {"speed_based": "reference_speed_kmh", "gear_ratio": "overall_ratio"}.get(model, "gamma")
     v["rotating_masses"] = {"model": model, leaf: draw(val(f"rotating_masses.{leaf}"))}
+    recovery = draw(st.sampled_from(["unlimited", "capped", "battery"]))  # issue 12
+    if recovery != "unlimited":
+        v["recovery_power_kw"] = draw(val("recovery_power_kw"))
+    if recovery == "battery":
+        keys = ("usable_energy_kwh", "start_soc", "assist_power_kw")
+        v["battery"] = {k: draw(val(f"battery.{k}")) for k in keys}
     return v
 
 
@@ -143,6 +149,8 @@ def fields_of(vehicle: dict) -> list[str]:
         out += ["drag_coefficient", "frontal_area_m2"]
         out += [f"rolling_resistance.{k}" for k in vehicle["rolling_resistance"] if k != "model"]
     out += [f"rotating_masses.{k}" for k in vehicle["rotating_masses"] if k != "model"]
+    out += ["recovery_power_kw"] if "recovery_power_kw" in vehicle else []
+    out += [f"battery.{k}" for k in vehicle.get("battery", ())]
     return out
 
 
@@ -230,11 +238,12 @@ def assert_figures_finite(frame: pd.DataFrame, what: str) -> None:
             continue
         values = frame[name].to_numpy(dtype=float)
         undefined = np.zeros(values.size, dtype=bool)
-        if name in ("fuel_l_100km", "hybrid_fuel_l_100km") and "distance_km" in frame:
+        per_100km = name.endswith("fuel_l_100km")  # the hybrid's, charge-sustaining too
+        if per_100km and "distance_km" in frame:
             undefined = frame["distance_km"].to_numpy() == 0
         elif name == "fuel_saving_pct" and "fuel_l" in frame:
             undefined = frame["fuel_l"].to_numpy() == 0
-        elif name in ("fuel_l_100km", "hybrid_fuel_l_100km", "fuel_saving_pct"):
+        elif per_100km or name == "fuel_saving_pct":
             continue  # a solve's table holds the figure without what defines it
         bad = ~np.isfinite(values) & ~undefined
         assert not bad.any(), f"{what}: {name} = {values[bad][:3]}"
