@@ -111,6 +111,12 @@ def vehicles(draw, i: int, wild: bool):
     model = draw(st.sampled_from(["speed_based", "gear_ratio", "constant"]))
     leaf = {"speed_based": "reference_speed_kmh", "gear_ratio": "overall_ratio"}.get(model, "gamma")
     v["rotating_masses"] = {"model": model, leaf: draw(val(f"rotating_masses.{leaf}"))}
+    recovery = draw(st.sampled_from(["unlimited", "capped", "battery"]))  # issue 12
+    if recovery != "unlimited":
+        v["recovery_power_kw"] = draw(val("recovery_power_kw"))
+    if recovery == "battery":
+        keys = ("usable_energy_kwh", "start_soc", "assist_power_kw")
+        v["battery"] = {k: draw(val(f"battery.{k}")) for k in keys}
     return v
 
 
@@ -143,6 +149,8 @@ def fields_of(vehicle: dict) -> list[str]:
         out += ["drag_coefficient", "frontal_area_m2"]
         out += [f"rolling_resistance.{k}" for k in vehicle["rolling_resistance"] if k != "model"]
     out += [f"rotating_masses.{k}" for k in vehicle["rotating_masses"] if k != "model"]
+    out += ["recovery_power_kw"] if "recovery_power_kw" in vehicle else []
+    out += [f"battery.{k}" for k in vehicle.get("battery", ())]
     return out
 
 
@@ -219,6 +227,7 @@ def scenarios(draw):
 
 FIGURE_NAMES = [f.name for f in SUMMARY_FIELDS]
 PER_DISTANCE = ("fuel_l_100km", "hybrid_fuel_l_100km", "traction_fuel_l_100km", "co2_g_km",
+                "cs_hybrid_fuel_l_100km",
                 "wheel_energy_kwh_100km", "fuel_energy_kwh_100km", "wheel_energy_mj_tkm",
                 "wheel_energy_payload_mj_tkm")  # fmt: skip
 """Figures per distance: undefined (NaN) on a cycle that covers none."""

@@ -285,7 +285,7 @@ def test_libreoffice_recalculates_the_new_figures_to_the_engine(tmp_path):
     summary = sheet_values(copies[path])["Summary"]
     for name in ("fuel_l_100km", "idle_fuel_l", "auxiliary_fuel_l", "co2_g_km",
                  "p95_wheel_power_kw", "wheel_energy_payload_mj_tkm", "recovered_work_mj",
-                 "recovery_limited_s", "hybrid_fuel_l_100km"):  # fmt: skip
+                 "recovery_capped_s", "hybrid_fuel_l_100km"):  # fmt: skip
         got = summary_column(summary, name)
         want = result.summary[name].to_numpy(dtype=float)
         np.testing.assert_allclose(got, want, rtol=1e-9, err_msg=name)
@@ -307,12 +307,12 @@ def test_the_recovery_power_limit_caps_a_constructed_braking_event():
     capped = np.minimum(recoverable, 8.0 * 1000 * 1.0)
     np.testing.assert_allclose(table["recovered_work_j"][rows], capped, rtol=1e-12)
     assert s["recovered_work_mj"] == pytest.approx(capped.sum() / 1e6, rel=1e-12)
-    assert s["recovery_limited_s"] == float((recoverable > 8000).sum()) > 0
+    assert s["recovery_capped_s"] == float((recoverable > 8000).sum()) > 0
     # Eq. (20) reads the capped work: the saving shrinks in proportion
     assert s["fuel_saved_l"] == pytest.approx(
         free["fuel_saved_l"] * s["recovered_work_mj"] / free["recovered_work_mj"], rel=1e-12
     )
     assert free["recovered_work_mj"] == free["recoverable_work_mj"]
-    assert free["recovery_limited_s"] == 0.0
+    assert free["recovery_capped_s"] == 0.0
     # the conventional figures do not move
     assert s["fuel_l"] == free["fuel_l"] and s["recoverable_work_mj"] == free["recoverable_work_mj"]

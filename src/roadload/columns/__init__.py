@@ -34,10 +34,14 @@ import numpy as np
 from .. import equations as eq
 from ..models import Computation, Model
 from ..units import speed_m_s_from_kmh
+from .hybrid import HYBRID_COLUMNS, HYBRID_FIELDS
 from .peer import PEER_COLUMNS, PEER_FIELDS
 from .records import AGGREGATES, Column, SummaryField
 from .records import computed as _c
+from .records import identity as _identity
+from .records import mj as _mj
 from .records import per_100km as _per_100km
+from .records import sum_field as _sum_field
 
 
 def _hybrid_fuel_cum_l(fuel_l, fuel_saved_l):
@@ -307,19 +311,8 @@ COLUMNS: tuple[Column, ...] = (
         "L",
         "Q_i,s",
         "fuel a mild hybrid saves over the interval",
-        equation="Eq. (20)",
-        computation=_c(
-            eq.fuel_saved_l,
-            (
-                "recovered_work_j",
-                "vehicle:fuel_density_kg_m3",
-                "vehicle:gcv_mj_kg",
-                "vehicle:engine_efficiency",
-                "vehicle:driveline_efficiency",
-                "vehicle:recovery_efficiency",
-            ),
-            "{recovered_work_j}/1000000*1000/({vehicle:fuel_density_kg_m3}*{vehicle:gcv_mj_kg}*{vehicle:engine_efficiency}*{vehicle:driveline_efficiency})*{vehicle:recovery_efficiency}*{vehicle:driveline_efficiency}",
-        ),
+        equation="Eq. (20)/(B1)",
+        model="recovery",
         number_format="0.000000",
     ),
     Column(
@@ -424,9 +417,11 @@ COLUMNS: tuple[Column, ...] = (
         number_format="0.0000",
     ),
     *PEER_COLUMNS,
+    *HYBRID_COLUMNS,
 )
 """Every numeric column of the per-interval table, in order: the paper's, then the
-figures peers quote and the idle and auxiliary loads (:mod:`roadload.columns.peer`)."""
+figures peers quote and the idle and auxiliary loads (:mod:`roadload.columns.peer`), then
+the mild hybrid's limits (:mod:`roadload.columns.hybrid`)."""
 
 PHASE_COLUMN = Column("phase", "", "", "the cycle phase the interval belongs to", number_format="@")
 
@@ -467,20 +462,8 @@ def delta_pct(published_value, value):
     return (value - published_value) / published_value * 100.0
 
 
-def _identity(value):
-    return value
-
-
-def _mj(joules):
-    return joules * 1.0e-6
-
-
 def _km(metres):
     return np.asarray(metres, dtype=float) / 1000.0
-
-
-def _sum_field(name, unit, description, equation, column, function, formula) -> SummaryField:
-    return SummaryField(name, unit, description, equation, function, (f"sum:{column}",), formula)
 
 
 SUMMARY_FIELDS: tuple[SummaryField, ...] = (
@@ -534,6 +517,7 @@ SUMMARY_FIELDS: tuple[SummaryField, ...] = (
         ("max:force_wheel_n",), "MAX({max:force_wheel_n})",
     ),
     *PEER_FIELDS,
+    *HYBRID_FIELDS,
 )  # fmt: skip
 """The figures of a cycle or phase, in the order the tables print them."""
 

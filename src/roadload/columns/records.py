@@ -83,3 +83,17 @@ AGGREGATES: dict[str, Callable] = {"sum": np.sum, "max": np.max, "p95": _p95}
 """What a summary field's ``kind:col`` argument takes of a column's rows, by kind:
 ``function(rows, axis=...)``; :mod:`roadload.summary` and the engine's sweeps call
 these, the workbook writes SUM, MAX and PERCENTILE(..., 0.95)."""
+
+
+def identity(value):
+    return value
+
+
+def mj(joules):
+    """Joules to megajoules."""
+    return joules * 1.0e-6
+
+
+def sum_field(name, unit, description, equation, column, function, formula) -> SummaryField:
+    """A figure computed from the sum of one column over the rows (``sum:column``)."""
+    return SummaryField(name, unit, description, equation, function, (f"sum:{column}",), formula)

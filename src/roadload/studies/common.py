@@ -53,13 +53,14 @@ def _fields() -> dict[str, str]:
         "stop_start": "stop_start",
         "auxiliary_power_kw": "auxiliary_power_kw",
         "payload_kg": "payload_kg",
-        "recovery_power_kw": "recovery_power_kw",
     }
     for m in (*by_aspect["rolling_resistance"], *by_aspect["rotating_masses"]):
         out |= {m.field_path(p.name): p.name for p in m.parameters}
     others = [m for m in by_aspect["road_terms"] if m is not default_terms]
     out |= {m.field_path(p.name): p.name for m in others for p in m.parameters}
     out |= {f"constants.{p.name}": p.name for p in models.CONSTANT_PARAMETERS}
+    # the mild hybrid's limits (issue 12)
+    out |= {m.field_path(p.name): p.name for m in by_aspect["recovery"] for p in m.parameters}
     return out
 
 

@@ -75,8 +75,13 @@ CYCLE_GROUPS = (
     ),
     (
         "Fuel: the paper's traction fuel, idle and auxiliaries (the totals above)",
-        ("traction_fuel_l", "idle_fuel_l", "auxiliary_fuel_l", "traction_fuel_l_100km",
-         "recovered_work_mj", "recovery_limited_s"),
+        ("traction_fuel_l", "idle_fuel_l", "auxiliary_fuel_l", "traction_fuel_l_100km"),
+    ),
+    (
+        "The mild hybrid's limits: recovery cap and battery",
+        ("recovered_work_mj", "recovery_capped_s", "battery_delta_mj",
+         "charge_sustaining_fuel_l", "cs_hybrid_fuel_l", "cs_hybrid_fuel_l_100km",
+         "battery_full_s", "battery_empty_s", "assist_limited_s"),
     ),
     (
         "Fuel economy and CO2",

@@ -565,17 +565,19 @@ def work_per_tonne_j(work_j, mass_kg):
     return np.where(given, work_j * 1000.0 / np.where(given, mass_kg, 1.0), 0.0)
 
 
-def recovered_work_j(recoverable_work_j, dt_s, recovery_power_kw):
-    """Work [J] the mild hybrid recovers over an interval: Eq. (19)'s, capped by its power.
-
-    W_rec,i = min(W_i,s, P_rec dt_i 1000) where P_rec > 0; with no limit (P_rec = 0)
-    the recoverable work itself.
-    """
-    cap = recovery_power_kw * 1000.0 * dt_s
-    return np.where(recovery_power_kw > 0, np.minimum(recoverable_work_j, cap), recoverable_work_j)
-
-
-def recovery_limited_s(recoverable_work_j, dt_s, recovery_power_kw):
-    """Time [s] of an interval the recovery power limit caps (dt_i, else 0)."""
-    capped = (recovery_power_kw > 0) & (recoverable_work_j > recovery_power_kw * 1000.0 * dt_s)
-    return np.where(capped, dt_s, 0.0)
+# the mild hybrid's limits live in their own module; every equation is read as eq.<name>
+from .hybrid import (  # noqa: E402, F401
+    J_PER_KWH,
+    assist_limited_s,
+    battery_charge_j,
+    battery_delivery_j,
+    battery_empty_s,
+    battery_energy_j,
+    battery_fuel_saved_l,
+    battery_full_s,
+    battery_start_energy_j,
+    charge_sustaining_fuel_l,
+    recovered_work_j,
+    recovery_cap_j,
+    recovery_capped_s,
+)

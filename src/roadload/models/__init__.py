@@ -2,8 +2,10 @@
 
 A model is a choice a vehicle makes for one *aspect* of the method: how its
 rolling resistance coefficient f_r depends on speed, how its rotating masses
-enter through gamma, and whether its rolling and aerodynamic terms come from
-Eq. (2)-(5) or from coast-down road-load coefficients. Each record carries
+enter through gamma, whether its rolling and aerodynamic terms come from
+Eq. (2)-(5) or from coast-down road-load coefficients, and how its mild hybrid
+recovers braking work (:mod:`.recovery`: the paper's unlimited Eq. (19)-(20), a
+power cap, a battery). Each record carries
 
 - its parameters, with label, symbol, unit, range (:class:`~roadload.limits.Limit`)
   and default, from which :mod:`roadload.schema` builds the pydantic class;
@@ -29,8 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import equations as eq
-from .limits import FIELD_LIMITS, Limit
+from .. import equations as eq
+from ..limits import FIELD_LIMITS, Limit
 
 
 @dataclass(frozen=True)
@@ -97,6 +99,7 @@ ASPECTS: dict[str, Aspect] = {
         Aspect("rolling_resistance", "Rolling resistance", "rolling_resistance"),
         Aspect("rotating_masses", "Rotating masses", "rotating_masses"),
         Aspect("road_terms", "Rolling and aerodynamic terms", None),
+        Aspect("recovery", "Braking recovery", None),
     )
 }
 
@@ -123,6 +126,8 @@ class Model:
     check: Callable[[dict], str | None] | None = None
     """A check of its parameters together (each one's range aside): the problem in words,
     or None. The schema runs it on every vehicle that chooses the model."""
+    paths: dict[str, str] = field(default_factory=dict)
+    """Field paths of parameters that are not under :attr:`field_prefix`, by name."""
 
     @property
     def key(self) -> tuple[str, str]:
@@ -130,7 +135,7 @@ class Model:
 
     def field_path(self, parameter: str) -> str:
         """The field path of one of its parameters ("rolling_resistance.mu_s")."""
-        return f"{self.field_prefix}{parameter}"
+        return self.paths.get(parameter, f"{self.field_prefix}{parameter}")
 
 
 def over_cycle(value, speed_kmh):
@@ -568,7 +573,10 @@ ROAD_TERMS: tuple[Model, ...] = (
     ),
 )
 
-MODELS: tuple[Model, ...] = (*ROLLING_RESISTANCE, *ROTATING_MASSES, *ROAD_TERMS)
+# the recovery models (issue 12): their own module, which reads the records above
+from .recovery import RECOVERY  # noqa: E402
+
+MODELS: tuple[Model, ...] = (*ROLLING_RESISTANCE, *ROTATING_MASSES, *ROAD_TERMS, *RECOVERY)
 """Every model, by aspect in the order reports list them."""
 
 BY_KEY: dict[tuple[str, str], Model] = {m.key: m for m in MODELS}
@@ -619,14 +627,12 @@ VEHICLE_PARAMETERS: tuple[Parameter, ...] = (
              "auxiliary_power_kw"),
             ("payload_kg", "Payload (0: not given)", "m_pl", "kg", "energy per payload tonne",
              "payload_kg"),
-            ("recovery_power_kw", "Recovery power limit (0: none)", "P_rec", "kW",
-             "Eq. (20), capped", "recovery_power_kw"),
         )
     ),
     Parameter("stop_start", "Stop-start: share of the standstill the engine is off", "s", "-",
               "idle fuel", FIELD_LIMITS["stop_start"], 0.0),
 )  # fmt: skip
-"""A vehicle's parameters that every vehicle has, whatever its models (the last six
+"""A vehicle's parameters that every vehicle has, whatever its models (the last five
 are optional: their default 0 leaves every figure of the paper's method as it is)."""
 
 CONSTANT_PARAMETERS: tuple[Parameter, ...] = (
@@ -655,6 +661,18 @@ def _parameters_in_order() -> dict[str, Parameter]:
 ALL_VEHICLE_PARAMETERS: tuple[Parameter, ...] = tuple(_parameters_in_order().values())
 """Every vehicle parameter in the order reports list them (a vehicle has a subset)."""
 
+
+RECOVERY_PARAMETERS: tuple[Parameter, ...] = tuple(
+    {p.name: p for m in RECOVERY for p in m.parameters}.values()
+)
+"""The recovery models' parameters (issue 12): the recovery power limit and the battery's.
+Not in :data:`ALL_VEHICLE_PARAMETERS` yet: the input workbook (:mod:`roadload.workbooks`)
+has a column for each of those and takes no battery yet."""
+
+REPORTED_VEHICLE_PARAMETERS: tuple[Parameter, ...] = (*ALL_VEHICLE_PARAMETERS,
+                                                      *RECOVERY_PARAMETERS)  # fmt: skip
+"""Every vehicle parameter the reports list (the report workbook has a cell for each)."""
+
 PARAMETER_BY_NAME: dict[str, Parameter] = {
-    p.name: p for p in (*ALL_VEHICLE_PARAMETERS, *CONSTANT_PARAMETERS)
+    p.name: p for p in (*REPORTED_VEHICLE_PARAMETERS, *CONSTANT_PARAMETERS)
 }
