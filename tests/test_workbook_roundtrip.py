@@ -457,8 +457,8 @@ def test_to_yaml_runs_to_the_same_numbers_and_replaces_only_its_own(books, tmp_p
     result = run("--to-yaml", other)
     assert result.exit_code == 1
     assert (
-        f"error: {theirs / 'edited.yaml'}: exists and roadload did not write it; move it "
-        "away, or copy the workbook to another name first"
+        f"error: {theirs / 'edited.yaml'}: exists, and roadload did not write it or it was "
+        "edited since; move it away, or copy the workbook to another name first"
     ) in result.output
     assert (theirs / "edited.yaml").read_text(encoding="utf-8") == "scenario: mine\n"
 

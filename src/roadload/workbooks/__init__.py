@@ -67,12 +67,13 @@ def peek_id(path: str | Path) -> str | None:
         return None
     try:
         kind, texts = read_source(wb, Path(path))
-        if kind == KIND_REPORT:
-            head = texts.get("scenario", "")
-            raw = yaml.safe_load(head)
+        # both kinds hold the id in a cell named scenario_id (an input: it may be edited)
+        sid, where = Cells(wb, Path(path)).value_of("scenario_id")
+        if where is None and kind == KIND_REPORT:
+            raw = yaml.safe_load(texts.get("scenario", ""))
             sid = raw.get("scenario") if isinstance(raw, dict) else None
-        else:
-            sid, _ = Cells(wb, Path(path)).value_of("scenario_id")
+        if isinstance(sid, str):
+            sid = sid.strip()
         return sid if isinstance(sid, str) else None
     except Exception:
         return None

@@ -23,7 +23,7 @@ from ..errors import CycleError
 from ..exporters.workbook.layout import SOURCE_SHEET
 from ..fuels import BUILTIN_FUELS
 from ..scenario import user_cycle_title
-from .located import Described, number_problem, unit_words
+from .located import Described, number_problem, switch_value, unit_words
 from .template import (
     CONSTANT_ENTRIES,
     CUSTOM_FUEL,
@@ -246,7 +246,9 @@ class _Reader:
             cell = cells.get(c.key)
             if cell is None:
                 continue
-            value = self.value(cell, "number" if c.kind == "number" else "text", c.unit or "-")
+            kind = "number" if c.kind == "number" else "text"
+            value = self.value(_Cell(switch_value(c.key, cell.value), cell.where), kind,
+                               c.unit or "-")  # fmt: skip
             if value is _BAD:
                 continue
             if c.key in SELECTOR_TAGS:
@@ -482,6 +484,7 @@ def _user_cycle(rd: _Reader, sheet: str, cells: dict[str, _Cell]):
 
 def _cycles(rd: _Reader) -> list:
     out = []
+    named: set[str] = set()
     rows = rd.table(CYCLES)
     for i, (_, cells) in enumerate(rows):
         cell = cells.get("cycle")
@@ -496,6 +499,7 @@ def _cycles(rd: _Reader) -> list:
         if name is _BAD:
             continue
         if name in rd.wb.sheetnames and name not in TEMPLATE_SHEETS:
+            named.add(name)
             out.append(_user_cycle(rd, name, cells))
         elif canonical_name(name):
             for key in ("name", "title", "phases"):
@@ -516,7 +520,23 @@ def _cycles(rd: _Reader) -> list:
             CYCLES.sheet,
             f"no cycle: give at least one, a row from row {FIRST_DATA_ROW} on",
         )
+    _unnamed_cycle_sheets(rd, named)
     return out
+
+
+def _unnamed_cycle_sheets(rd: _Reader, named: set[str]) -> None:
+    """A sheet that holds a cycle (``time_s`` in A1) but that no Cycles row names: said,
+    not ignored (the user may have forgotten its row)."""
+    for sheet in rd.wb.sheetnames:
+        if sheet in named or sheet in TEMPLATE_SHEETS:
+            continue
+        first = next(rd.wb[sheet].iter_rows(max_row=1, max_col=1, values_only=True), (None,))
+        if first and first[0] == "time_s":
+            rd.problem(
+                f"{sheet}!A1",
+                "holds a cycle (time_s), but no row of the Cycles sheet names it: add a row "
+                f"with {sheet!r} in its cycle column, or delete the sheet",
+            )
 
 
 # -- references and studies ----------------------------------------------------------

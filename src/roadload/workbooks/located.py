@@ -100,6 +100,15 @@ def number_problem(value, unit: str) -> str | None:
     return f"{shown!r} is not a number; give {unit} as a number"
 
 
+SWITCHES = frozenset({"stop_start"})
+"""Number fields the schema also takes as ``true``/``false``: a TRUE or FALSE cell is 1 or 0."""
+
+
+def switch_value(name: str | None, value):
+    """A TRUE/FALSE cell of a switch as the schema's 1.0/0.0; any other value as it is."""
+    return float(value) if name in SWITCHES and isinstance(value, bool) else value
+
+
 def unit_words(unit: str) -> str:
     """A unit as a message says it: ``kg``, or ``a plain number`` for ``-``."""
     return "a plain number (no unit)" if unit in ("", "-") else unit

@@ -38,13 +38,23 @@ from ..models import MODELS, PARAMETER_BY_NAME, get, of_aspect
 from ..parameters import field_heads
 from ..yamlio import load_yaml_text
 from .cells import BLANK, FORMULA, NUMBER, TEXT, Cells, cell_text, formula_target, kind_of
-from .located import Described, number_problem, unit_words
+from .located import Described, number_problem, switch_value, unit_words
 
 SAME_REL = 1e-14
 """Relative difference below which a cell holds the value it was written with: a cell
 keeps 16 significant digits, and a spreadsheet that re-saves it may keep 15."""
 TRACE_COLUMNS = ("time_s", "speed_kmh", "grade")
 """The columns of a vehicle x cycle sheet that hold the cycle (values, not formulas)."""
+
+
+def _text(kind: str, value) -> str:
+    """A text cell's text; a number typed there as its digits (1234567, not 1.23457e+06)."""
+    if value is None:
+        return ""
+    if kind == NUMBER:
+        number = float(value)
+        return str(int(number)) if number.is_integer() else repr(number)
+    return str(value)
 
 
 def _same(a: float, b: float) -> bool:
@@ -65,9 +75,18 @@ class _Reader:
             self.cycle_state = json.loads(texts.get("cycles") or "[]")
         except (InputFileError, ValueError) as exc:
             raise self._broken(f"its source sheet cannot be read ({exc})") from None
-        if not isinstance(self.raw, dict) or state.get("version") != STATE_VERSION:
+        entries = state.get("cells") if isinstance(state, dict) else None
+        if (
+            not isinstance(self.raw, dict)
+            or not isinstance(state, dict)
+            or state.get("version") != STATE_VERSION
+            or not isinstance(entries, list)
+            or not all(isinstance(e, dict) and {"name", "role", "kind"} <= set(e) for e in entries)
+            or not isinstance(self.cycle_state, list)
+        ):
             raise self._broken("its source sheet is not one this roadload wrote")
-        self.entries = state["cells"]
+        self.entries = entries
+        self.base_dir = state.get("base_dir")
         self.now: dict[str, tuple[str, object, str]] = {}
         """defined name -> (kind, value, cell text) of every input cell found."""
 
@@ -113,7 +132,12 @@ class _Reader:
         if found is None:
             return None
         kind, value, where = found
+        value = switch_value(e.get("parameter"), value)
+        kind = NUMBER if isinstance(value, float) and kind != NUMBER else kind
         if kind == NUMBER:
+            # a cell as written holds 16 digits (15 once re-saved): the record keeps them all
+            if e["kind"] == "value" and _same(float(value), float(e["value"])):
+                return "value", float(e["value"])
             return "value", float(value)
         if kind == BLANK:
             return "blank", None
@@ -240,7 +264,8 @@ def _apply_vehicle(r: _Reader, vs: _Vehicles, index: int, raw_v: dict) -> None:
     for e in entries.get("vehicle_name", []):
         kind, value, where = r.now.get(e["name"], (None, None, None))
         r.locations[f"{base}.name"] = where
-        text = "" if value is None else (f"{value:g}" if kind == NUMBER else str(value))
+        r.locations.setdefault(base, where)  # a vehicle's own problems: at its name
+        text = _text(kind, value)
         if kind is not None and text != e["value"]:
             if text:
                 raw_v["name"] = text
@@ -261,8 +286,10 @@ def _apply_vehicle(r: _Reader, vs: _Vehicles, index: int, raw_v: dict) -> None:
     for e in entries.get("parameter", []):
         p = e["parameter"]
         head = heads.get(p, None if p in MODEL_PARAMETERS else p)
-        if head is None:
-            continue  # a parameter of a model the vehicle does not use
+        if head is None:  # a parameter of a model the vehicle does not use: not read
+            if r.changed(e, vs.params[vid].get(p)):
+                _unused(r, e, chosen)
+            continue
         where = r.now.get(e["name"], (0, 0, None))[2]
         path = f"{base}.{p}" if head == p else f"{base}.{head}.{_field_name(head, p)}"
         r.locations[path] = where
@@ -270,6 +297,21 @@ def _apply_vehicle(r: _Reader, vs: _Vehicles, index: int, raw_v: dict) -> None:
             changed_heads.add(head)
     for head in changed_heads:
         _set_head(r, vs, vid, raw_v, head, models, heads, entries)
+
+
+def _unused(r: _Reader, e: dict, chosen: dict[str, str | None]) -> None:
+    """A changed cell of a model the vehicle does not use: said, not ignored."""
+    p = e["parameter"]
+    aspect = next((m.aspect for m in MODELS if any(q.name == p for q in m.parameters)), "")
+    readers = [m.name for m in MODELS if any(q.name == p for q in m.parameters)]
+    now = chosen.get(aspect)
+    what = f"its {aspect.replace('_', ' ')} model is {now}" if now else "none of its models"
+    r.problem(
+        r.now[e["name"]][2],
+        f"was changed, but {e['vehicle']} does not read it: {what} "
+        f"(it is read by {', '.join(readers)}); choose that model in the dropdown, or undo "
+        "the change",
+    )
 
 
 def _field_name(head: str, parameter: str) -> str:
@@ -334,6 +376,20 @@ def _check_text(r: _Reader, e: dict) -> None:
         )
 
 
+def _study_files(r: _Reader) -> None:
+    """A compare study's series named relative to the scenario's folder: found there still
+    (its absolute path), else beside the workbook (a copy carried with it)."""
+    if not r.base_dir:
+        return
+    for study in r.raw.get("studies") or []:
+        if not isinstance(study, dict) or not isinstance(study.get("file"), str):
+            continue
+        given = Path(study["file"])
+        if not given.is_absolute() and (Path(r.base_dir) / given).is_file():
+            if not (r.path.parent / given).is_file():
+                study["file"] = str(Path(r.base_dir) / given)
+
+
 def _apply_scenario_id(r: _Reader) -> None:
     """The scenario id (About!B3): a new one sends the reports to a folder of their own."""
     for e in r.entries:
@@ -341,7 +397,7 @@ def _apply_scenario_id(r: _Reader) -> None:
             continue
         kind, value, where = r.now[e["name"]]
         r.locations["scenario"] = where
-        text = "" if value is None else (f"{value:g}" if kind == NUMBER else str(value))
+        text = _text(kind, value)
         if kind == FORMULA:
             r.problem(where, f"holds the formula {value}: type the scenario's id")
         elif text.strip() != e["value"]:
@@ -363,6 +419,8 @@ def _apply_constants_and_references(r: _Reader) -> None:
             path, holder, key = f"references[{k}].{e['field']}", r.raw["references"][k], e["field"]
             unit = "L/100 km" if key.endswith("l_100km") else "%"
         r.locations[path] = where
+        if e["role"] == "reference":
+            r.locations.setdefault(f"references[{e['reference']}]", where)
         if now is not None and now[0] == "text":
             r.problem(where, number_problem(now[1], unit_words(unit)))
         elif r.changed(e, now):
@@ -492,6 +550,7 @@ def read_report_workbook(wb, path: Path, texts: dict[str, str]) -> Described:
         if isinstance(raw_v, dict):
             _apply_vehicle(r, vs, index, raw_v)
     _apply_scenario_id(r)
+    _study_files(r)
     _apply_constants_and_references(r)
     cycles = list(r.raw.get("cycles") or [])
     for entry in r.cycle_state:

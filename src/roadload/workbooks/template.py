@@ -14,6 +14,8 @@ per row, each value cell a defined name (``scenario_id``, ``g_m_s2``).
 
 from __future__ import annotations
 
+import os
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,7 +26,7 @@ from ..exporters.workbook.layout import KIND_INPUT, SOURCE_SHEET, write_source_s
 from ..exporters.workbook.validation import list_rule, number_rule, range_text
 from ..fuels import BUILTIN_FUELS
 from ..limits import FIELD_LIMITS, Limit
-from ..output import staged_file
+from ..output import chmod_default
 from ..schema import Constants
 from ..studies.common import FIELDS, FIGURES
 
@@ -363,7 +365,11 @@ EXAMPLE = {
         },
         {"id": "ref-1400", "name": "Heavier variant", "inherits": "ref-1200", "mass_kg": 1400},
     ],
-    "Cycles": [{"cycle": "wltc_class3b"}, {"cycle": "nedc"}],
+    "Cycles": [
+        {"cycle": "wltc_class3b"},
+        {"cycle": "nedc"},
+        {"cycle": "cycle_example", "name": "example_hops", "title": "Two short hops (example)"},
+    ],
     "References": [],
     "Studies": [
         {
@@ -567,6 +573,30 @@ def _cycle_sheet(wb, f: dict) -> None:
             ws.write_number(row, col, value, f["input"])
 
 
+def _exists(path: Path) -> OutputError:
+    return OutputError(
+        f"{path}: already exists; roadload does not overwrite it: choose another name "
+        "or remove the file"
+    )
+
+
+def _fill(wb, given: dict, example: bool) -> None:
+    """Every sheet of the input workbook, in order."""
+    f = _formats(wb)
+    _about(wb, f)
+    constants = {e.key: Constants.model_fields[e.key].default for e in CONSTANT_ENTRIES}
+    _entries(wb, "Scenario", SCENARIO_ENTRIES, given.get("Scenario", {}), f)
+    for table in TABLES[:2]:
+        _table(wb, table, given.get(table.sheet, []), f)
+    _entries(wb, "Constants", CONSTANT_ENTRIES, constants, f)
+    for table in TABLES[2:]:
+        _table(wb, table, given.get(table.sheet, []), f)
+    if example:
+        _cycle_sheet(wb, f)
+    _lists(wb)
+    write_source_sheet(wb.add_worksheet(SOURCE_SHEET), KIND_INPUT, {})
+
+
 def write_input_workbook(path: Path, example: bool = False) -> Path:
     """Write an input workbook at ``path`` (a new file) and return the path.
 
@@ -577,26 +607,30 @@ def write_input_workbook(path: Path, example: bool = False) -> Path:
     import xlsxwriter
 
     path = Path(path)
+    if path.suffix.lower() != ".xlsx":
+        raise OutputError(f"{path}: an input workbook is an .xlsx file; name it FILE.xlsx")
     if path.exists() or path.is_symlink():
-        raise OutputError(
-            f"{path}: already exists; roadload does not overwrite it: choose another name "
-            "or remove the file"
-        )
+        raise _exists(path)
     given = EXAMPLE if example else {}
-    with staged_file(path) as tmp:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    tmp = Path(name)
+    try:
         wb = xlsxwriter.Workbook(str(tmp))
-        f = _formats(wb)
-        _about(wb, f)
-        constants = {e.key: Constants.model_fields[e.key].default for e in CONSTANT_ENTRIES}
-        _entries(wb, "Scenario", SCENARIO_ENTRIES, given.get("Scenario", {}), f)
-        for table in TABLES[:2]:
-            _table(wb, table, given.get(table.sheet, []), f)
-        _entries(wb, "Constants", CONSTANT_ENTRIES, constants, f)
-        for table in TABLES[2:]:
-            _table(wb, table, given.get(table.sheet, []), f)
-        if example:
-            _cycle_sheet(wb, f)
-        _lists(wb)
-        write_source_sheet(wb.add_worksheet(SOURCE_SHEET), KIND_INPUT, {})
+        _fill(wb, given, example)
         wb.close()
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        chmod_default(tmp, directory=False)
+        try:  # a hard link is created only where no file is: never over one made meanwhile
+            os.link(tmp, path)
+        except FileExistsError:
+            raise _exists(path) from None
+        except OSError:  # a file system without hard links
+            if path.exists():
+                raise _exists(path) from None
+            os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path

@@ -16,6 +16,7 @@ from __future__ import annotations
 import base64
 import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from xlsxwriter.utility import xl_col_to_name
@@ -96,7 +97,14 @@ def write_source(wb, result: ScenarioResult, state: SourceState, plans) -> None:
         wb.define_name(name, f"=Summary!${xl_col_to_name(col)}${row + 1}")
     texts = {
         "scenario": result.scenario.text,
-        "state": json.dumps({"version": STATE_VERSION, "cells": state.cells}),
+        "state": json.dumps(
+            {
+                "version": STATE_VERSION,
+                "cells": state.cells,
+                # where the scenario's relative files (a compare study's series) were found
+                "base_dir": str(Path(result.scenario.base_dir).resolve()),
+            }
+        ),
         "cycles": json.dumps(_cycles(result, plans)),
     }
     write_source_sheet(wb.add_worksheet(SOURCE_SHEET), KIND_REPORT, texts)
