@@ -78,10 +78,13 @@ CYCLE_GROUPS = (
         ("traction_fuel_l", "idle_fuel_l", "auxiliary_fuel_l", "traction_fuel_l_100km"),
     ),
     (
-        "The mild hybrid's limits: recovery cap and battery",
+        "The mild hybrid's limits: recovery cap and battery balance (charge-sustaining)",
         ("recovered_work_mj", "recovery_capped_s", "battery_delta_mj",
-         "charge_sustaining_fuel_l", "cs_hybrid_fuel_l", "cs_hybrid_fuel_l_100km",
-         "battery_full_s", "battery_empty_s", "assist_limited_s"),
+         "charge_sustaining_fuel_l", "cs_hybrid_fuel_l", "cs_hybrid_fuel_l_100km"),
+    ),
+    (
+        "The battery's limits: time each was active",
+        ("battery_full_s", "battery_empty_s", "assist_limited_s"),
     ),
     (
         "Fuel economy and CO2",
