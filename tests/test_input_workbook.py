@@ -28,6 +28,7 @@ from roadload.workbooks.template import (
     KEY_ROW,
     REQUIRED_SHEETS,
     VEHICLES,
+    example_cycle,
     write_input_workbook,
 )
 
@@ -48,7 +49,12 @@ EXAMPLE_YAML = {
     "scenario": "paper-example",
     "title": EXAMPLE["Scenario"]["title"],
     "description": EXAMPLE["Scenario"]["description"],
-    "cycles": ["wltc_class3b", "nedc"],
+    "cycles": [
+        "wltc_class3b",
+        "nedc",
+        # the example's user cycle, from its sheet
+        roadload.cycle_from_frame(example_cycle(), "cycle_example"),
+    ],
     "vehicles": [
         REF,
         {"id": "ref-1400", "name": "Heavier variant", "inherits": "ref-1200", "mass_kg": 1400},
@@ -130,6 +136,7 @@ def test_the_example_is_the_yaml_scenario_of_the_same_values(tmp_path):
     want = roadload.parse_scenario(copy.deepcopy(EXAMPLE_YAML))
     assert got.vehicles == want.vehicles
     assert [c.name for c in got.cycles] == [c.name for c in want.cycles]
+    assert [c.name for c in got.cycles] == ["wltc_class3b", "nedc", "cycle_example"]
     same_summary(got, want)
 
 
@@ -277,11 +284,8 @@ def test_the_fuel_dropdown_lists_every_builtin_fuel_and_custom(template):
 
 def test_every_model_parameter_has_its_column():
     keys = set(VEHICLES.keys())
-    # the recovery models' parameters (issue 12) are YAML-only until the input workbook
-    # takes them (models.RECOVERY_PARAMETERS)
-    chosen = [m for m in models.MODELS if m.aspect != "recovery"]
-    assert {p.name for m in chosen for p in m.parameters} <= keys
-    assert not {p.name for p in models.RECOVERY_PARAMETERS} & keys
+    assert {p.name for m in models.MODELS for p in m.parameters} <= keys
+    assert {p.name for p in models.RECOVERY_PARAMETERS} <= keys  # the battery's too
 
 
 # -- bad input, each named by its cell ---------------------------------------------
@@ -368,7 +372,7 @@ def test_a_user_cycle_whose_times_do_not_increase(tmp_path):
         ws = wb.create_sheet("my_cycle")
         for row in (("time_s", "speed_kmh", "grade"), (0, 0, 0), (2, 10, 0), (1, 0, 0)):
             ws.append(row)
-        put(wb["Cycles"], 8, cycle="my_cycle")
+        put(wb["Cycles"], 9, cycle="my_cycle")
 
     assert problems(edited(tmp_path, edit)) == [
         ("sheet 'my_cycle', row 4", "time must increase strictly: 1 s follows 2 s")
@@ -464,15 +468,15 @@ def test_schema_problems_of_cycles_constants_and_the_scenario_are_put_on_cells(t
     def edit(wb):
         wb["Scenario"]["B3"] = None
         wb["Constants"]["B3"] = 1000
-        put(wb["Cycles"], 8, cycle="nedc")
+        put(wb["Cycles"], 9, cycle="nedc")
 
     got = problems(edited(tmp_path, edit))
     where = [w for w, _ in got]
     assert where[:2] == ["Scenario!B3 (scenario_id)", "Constants!B3 (g_m_s2)"]
     assert got[0][1] == "required field is missing"
     with pytest.raises(ScenarioError) as err:
-        read(edited(tmp_path / "b", lambda wb: put(wb["Cycles"], 8, cycle="nedc")))
-    assert err.value.problems[0][0].startswith("Cycles!A8 (cycle)")
+        read(edited(tmp_path / "b", lambda wb: put(wb["Cycles"], 9, cycle="nedc")))
+    assert err.value.problems[0][0].startswith("Cycles!A9 (cycle)")
 
 
 def test_cycle_rows_that_cannot_be_read(tmp_path):
@@ -515,3 +519,28 @@ def test_the_baseline_is_chosen_among_the_vehicles(tmp_path, template):
     assert (dv.type, dv.formula1) == ("list", "vehicle_ids")
     path = edited(tmp_path, lambda wb: wb["Scenario"].cell(6, 2, "ref-1400"))
     assert read(path).baseline == "ref-1400"
+
+
+def test_a_battery_hybrid_described_in_the_workbook_is_the_yaml_s(tmp_path):
+    """The battery's columns are a plain mapping (``battery:``), like the road load's."""
+    import openpyxl
+
+    import roadload
+    from roadload.workbooks import read_workbook
+
+    path = write_input_workbook(tmp_path / "van.xlsx", example=True)
+    wb = openpyxl.load_workbook(path)
+    ws = wb["Vehicles"]
+    keys = [c.value for c in ws[5]]
+    for key, value in (("recovery_power_kw", 12), ("usable_energy_kwh", 0.5),
+                       ("assist_power_kw", 10)):  # fmt: skip
+        ws.cell(row=7, column=keys.index(key) + 1).value = value
+    wb.save(path)
+    got = read_workbook(path).vehicles[1]
+    assert got.recovery_power_kw == 12.0
+    assert (got.battery.usable_energy_kwh, got.battery.start_soc, got.battery.assist_power_kw) == (
+        0.5, 0.5, 10.0,
+    )  # fmt: skip
+    assert (
+        roadload.run_scenario(read_workbook(path)).summary["cs_hybrid_fuel_l_100km"].notna().all()
+    )

@@ -333,7 +333,7 @@ class _Chains:
 
 
 GROUPS = tuple(dict.fromkeys(c.group for c in VEHICLES.columns if c.group))
-"""The vehicle's keys that hold a mapping: fuel, road_load and the models' aspects."""
+"""The vehicle's keys that hold a mapping: fuel, road_load, battery and the models' aspects."""
 FIRST_DATA_ROW = 6
 
 
@@ -355,7 +355,7 @@ def _fuel_choice(text: str) -> str:
 
 
 def _default_choice(group: str):
-    if group in ("fuel", "road_load"):
+    if group == "fuel" or group not in SELECTOR_TAGS:  # road_load, battery: no choice
         return None
     return models.default_model(_aspect(group)).name
 
@@ -363,7 +363,7 @@ def _default_choice(group: str):
 def _reads(group: str, choice) -> set[str] | None:
     """The leaves a group's choice reads; None: an unknown choice (the schema says so)."""
     leaves = {c.leaf for c in VEHICLES.columns if c.group == group and c.key not in SELECTOR_TAGS}
-    if group == "road_load":
+    if group not in SELECTOR_TAGS:  # a plain mapping (road_load, battery): all its leaves
         return leaves
     if group == "fuel":
         if choice == CUSTOM_FUEL:
@@ -393,7 +393,7 @@ def _not_read(group: str, choice, leaf: str) -> str:
 
 def _entry(group: str, choice, values: dict):
     """A group's value in the vehicle's mapping (None: leave it out)."""
-    if group == "road_load":
+    if group not in SELECTOR_TAGS:
         return values
     if group == "fuel":
         if choice == CUSTOM_FUEL:

@@ -27,7 +27,7 @@ from ..exporters.workbook.validation import list_rule, number_rule, range_text
 from ..fuels import BUILTIN_FUELS
 from ..limits import FIELD_LIMITS, Limit
 from ..output import chmod_default
-from ..schema import Constants
+from ..schema import Constants, Vehicle
 from ..studies.common import FIELDS, FIGURES
 
 TITLE_ROW, NOTE_ROW, GROUP_ROW, LABEL_ROW, KEY_ROW, FIRST_ROW = range(6)
@@ -149,8 +149,15 @@ def _parameter_column(p: models.Parameter, group: str, leaf: str) -> Column:
             "Optional: give f0, f1 and f2 together in place of C_D, A and the "
             "rolling-resistance model."
         )
+    elif group == "battery":
+        when = "Optional: a battery for the mild hybrid (it needs the recovery power); " + (
+            "give its usable energy." if p.default is None else f"{_default_text(p)}."
+        )
     elif p.name in ("drag_coefficient", "frontal_area_m2"):
         when = "Required unless the road-load coefficients are given."
+    elif p.name in Vehicle.model_fields and not Vehicle.model_fields[p.name].is_required():
+        default = Vehicle.model_fields[p.name].default
+        when = "Optional; empty: " + ("not given." if default is None else f"{default:g}.")
     else:
         when = "Required."
     unit = "-" if p.unit in ("", "-") else p.unit
@@ -182,7 +189,7 @@ def _vehicle_columns() -> tuple[Column, ...]:
         ),
     ]
     seen: set[str] = set()
-    for p in models.ALL_VEHICLE_PARAMETERS:
+    for p in models.REPORTED_VEHICLE_PARAMETERS:  # the recovery models' (a battery) too
         group, _, leaf = paths[p.name].rpartition(".")
         if group in SELECTOR_TAGS and group not in seen:
             cols.append(_selector(group))
@@ -199,6 +206,7 @@ def _groups() -> dict[str, str]:
         if a.key
     }
     out["road_load"] = "Road load (optional: replaces C_D, A and the rolling-resistance model)"
+    out["battery"] = "Battery (optional: the mild hybrid stores what it recovers)"
     return out
 
 
@@ -368,7 +376,7 @@ EXAMPLE = {
     "Cycles": [
         {"cycle": "wltc_class3b"},
         {"cycle": "nedc"},
-        {"cycle": "cycle_example", "name": "example_hops", "title": "Two short hops (example)"},
+        {"cycle": "cycle_example"},  # a user cycle: its sheet, as a user's would be
     ],
     "References": [],
     "Studies": [
