@@ -100,12 +100,17 @@ class Table:
     size: str = doc('CSS classes: "small" (font size), "keep" (not split across pages)')
     number: int = doc("its number, in reading order (from :mod:`.numbering`)", default=0)
     anchor: str = doc('the id of the table element, "tab-3"', default="")
+    lead: str = doc(
+        "what the table gives, the sentence before it after 'Table n' ('' where the "
+        "template words it)",
+        default="",
+    )
 
 
-def table(caption: str, columns, rows, note: str = "", size: str = "") -> Table:
+def table(caption: str, columns, rows, note: str = "", size: str = "", lead: str = "") -> Table:
     """A table; a short one (25 rows or fewer) stays on one page."""
     keep = "keep" if len(rows) <= 25 else ""
-    return Table(caption, tuple(columns), tuple(rows), note, f"{size} {keep}".strip())
+    return Table(caption, tuple(columns), tuple(rows), note, f"{size} {keep}".strip(), lead=lead)
 
 
 @dataclass(frozen=True)

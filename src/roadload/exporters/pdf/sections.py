@@ -252,10 +252,9 @@ def problems(result: ScenarioResult, context: dict) -> c.Problems:
     )
 
 
-_PEER_NAMES = (
-    "co2_g_km",
-    "fuel_economy_mpg_us",
-    "fuel_economy_mpg_uk",
+_PEER_NAMES = ("co2_g_km", "fuel_economy_mpg_us", "fuel_economy_mpg_uk")
+"""CO2 and fuel economy: one table (a page's width holds six figures beside the lead)."""
+_ENERGY_NAMES = (
     "wheel_energy_kwh_100km",
     "fuel_energy_kwh_100km",
     "max_wheel_power_kw",
@@ -272,7 +271,7 @@ _LOAD_NAMES = (
 )
 
 
-def _figures_table(result: ScenarioResult, names, caption: str) -> c.Table:
+def _figures_table(result: ScenarioResult, names, caption: str, lead: str) -> c.Table:
     """A table of some summary figures, one row per vehicle and cycle."""
     columns = [c.column("Vehicle", numeric=False), c.column("Cycle", numeric=False)]
     columns += [
@@ -283,24 +282,33 @@ def _figures_table(result: ScenarioResult, names, caption: str) -> c.Table:
         cells = [vehicle_name(result, rec["vehicle"]), rec["cycle"]]
         cells += [fmt(rec[n], FIELD_BY_NAME[n].unit) for n in names]
         rows.append(c.Row(tuple(cells), False))
-    return c.table(caption, columns, rows)
+    return c.table(caption, columns, rows, lead=lead)
 
 
 def peer_tables(result: ScenarioResult) -> tuple[c.Table, ...]:
     """The figures in the units peers quote; the fuel by its use where a vehicle has idle or
     auxiliary loads (none: the paper's traction fuel is the whole)."""
     s = result.summary
-    names = list(_PEER_NAMES)
+    energy = list(_ENERGY_NAMES)
     if (s["wheel_energy_payload_mj_tkm"] > 0).any():
-        names.append("wheel_energy_payload_mj_tkm")
+        energy.append("wheel_energy_payload_mj_tkm")
     out = [
         _figures_table(
             result,
-            names,
+            _PEER_NAMES,
             "The conventional vehicle in the units peers quote: tank-to-wheel CO2 from the "
-            "fuel's factor, fuel economy, energy per distance at the wheels and in the fuel, "
-            "the power the powertrain must deliver, and energy per tonne-km.",
-        )
+            "fuel's factor, and fuel economy in US and UK miles per gallon.",
+            "gives the figures peers quote: CO2 from the fuel's tank-to-wheel factor and fuel "
+            "economy in US and UK miles per gallon",
+        ),
+        _figures_table(
+            result,
+            energy,
+            "Energy per distance at the wheels and in the fuel, the power the powertrain must "
+            "deliver (its peak and 95th percentile over the cycle), and energy per tonne-km.",
+            "gives the energy per 100 km at the wheels and in the fuel, the peak and 95th "
+            "percentile of the wheel power, and the energy per tonne-km",
+        ),
     ]
     if ((s["idle_fuel_l"] > 0) | (s["auxiliary_fuel_l"] > 0)).any():
         out.append(
@@ -309,6 +317,8 @@ def peer_tables(result: ScenarioResult) -> tuple[c.Table, ...]:
                 _LOAD_NAMES,
                 "The fuel by its use: traction (the paper's Eq. (15)), idling at standstill "
                 "and the auxiliary load; the consumption is their total.",
+                "splits the fuel into traction (the paper's Eq. (15)), idling at standstill "
+                "and the auxiliary load; the consumption figures above are their total",
             )
         )
     return tuple(out)
