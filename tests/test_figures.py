@@ -210,4 +210,5 @@ def test_figures_declare_the_columns_they_draw(jobs):
     # a time trace's job holds the columns it declares, and no other
     for name, data in jobs:
         if name in figures.DRAWS:
-            assert set(data) - {"phases", "height_in"} == set(figures.DRAWS[name]), name
+            extra = {"phases", "height_in", "usable_kwh"}  # usable_kwh: the battery's scale
+            assert set(data) - extra == set(figures.DRAWS[name]), name

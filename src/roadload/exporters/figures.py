@@ -15,6 +15,7 @@ work_split             Figure 5: unrecoverable vs recoverable work per interval
 work_cumulative        Figure 6: cumulative work
 wheel_force            Figure 10 / A1-A4: longitudinal wheel force
 fuel_cumulative        Figures 11-12 / A1-A4: cumulative fuel, conventional vs hybrid
+battery_energy         the mild hybrid's battery energy vs time (figures_hybrid.py)
 phase_bars             the summary's per-phase consumption
 study_lines            a study's fuel consumption vs its first column (Figure 20)
 equation               a formula typeset with mathtext (Method section)
@@ -331,6 +332,7 @@ DRAWS: dict[str, tuple[str, ...]] = {
     ),
     "wheel_force": ("time_s", "force_wheel_n"),
     "fuel_cumulative": ("time_s", "distance_km", "fuel_cum_l", "hybrid_fuel_cum_l"),
+    "battery_energy": ("time_s", "speed_kmh", "battery_energy_j"),  # figures_hybrid.py
 }
 """The columns of the per-interval table (:data:`roadload.columns.BY_NAME`) each time
 trace draws: its job's data holds these (and the cycle's phases), no other column."""
@@ -588,6 +590,7 @@ def figure_functions() -> dict[str, Callable[[dict], str]]:
     """Every figure function by name (what a job names); the charts of summary
     figures are in :mod:`roadload.exporters.figures_studies`."""
     from . import figures_studies as charts
+    from .figures_hybrid import battery_energy
 
     return {
         f.__name__: f
@@ -599,6 +602,7 @@ def figure_functions() -> dict[str, Callable[[dict], str]]:
             work_cumulative,
             wheel_force,
             fuel_cumulative,
+            battery_energy,
             charts.phase_bars,
             charts.study_lines,
             charts.study_sweep,
@@ -661,6 +665,7 @@ _COST = {
     "speed_distance": 3.0,
     "work_split": 3.0,
     "wheel_force": 2.0,
+    "battery_energy": 2.5,
     "study_lines": 2.0,
     "study_sweep": 2.0,
     "study_series": 2.5,

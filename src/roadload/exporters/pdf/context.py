@@ -205,10 +205,25 @@ class Problems:
 
 
 @dataclass(frozen=True)
+class HybridLimits:
+    table: Table = doc(
+        "per limited vehicle and cycle: the hybrid's and the charge-sustaining consumption, "
+        "the battery's balance and how long each limit was active"
+    )
+    statements: tuple[str, ...] = doc(
+        "one sentence per limited vehicle and cycle: the charge-sustaining figure, the "
+        "battery's end-minus-start energy and the fuel balancing it, the limits' durations"
+    )
+
+
+@dataclass(frozen=True)
 class SummarySection:
     heading: Heading = doc("the Summary section")
     problems: Problems = doc("the notes shown on the summary page, when there are any")
     table: Table = doc("consumption per vehicle and cycle")
+    hybrid: tuple[HybridLimits, ...] = doc(
+        "the mild hybrid's limits (none with the paper's unlimited recovery)"
+    )
     comparison: tuple[Table, ...] = doc(
         "the source's values beside this tool's and Eq. (18) against the other model "
         "(none without references)"
@@ -306,6 +321,7 @@ class MainVehicle:
     work_cumulative: Figure = doc("cumulative work (Figure 6)")
     wheel_force: Figure = doc("longitudinal wheel force (Figure 10)")
     fuel: Figure = doc("cumulative fuel (Figures 11 and 12)")
+    battery: tuple[Figure, ...] = doc("the battery's energy vs time (none without a battery)")
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,7 @@ from ...study_results import SolveResult
 from .. import figures as figs
 from .. import notes
 from . import context as c
+from . import hybrid
 from .format import FIELD_BY_NAME, capital, fmt, fmt_entered, symbol_html, unit_html
 from .numbering import number
 from .studies import failed_study_section, solve_headline, study_section
@@ -97,6 +98,8 @@ def method_section(result: ScenarioResult, eqs: Equations, has_refs: bool) -> c.
 def _summary_table(result: ScenarioResult) -> c.Table:
     s = result.summary
     names = ["distance_km", "fuel_l_100km", "hybrid_fuel_l_100km", "fuel_saving_pct"]
+    if hybrid.any_battery(result):  # beside the hybrid's: the figure without borrowed energy
+        names.insert(3, "cs_hybrid_fuel_l_100km")
     columns = [c.column("Vehicle", numeric=False), c.column("Cycle", numeric=False)]
     for n in names:
         f = FIELD_BY_NAME[n]
@@ -110,7 +113,7 @@ def _summary_table(result: ScenarioResult) -> c.Table:
         "Fuel consumption per vehicle and cycle, conventional and mild hybrid.",
         columns,
         rows,
-        phase_note(s),
+        " ".join(filter(None, (phase_note(s), hybrid.summary_note(result)))),
     )
 
 
@@ -320,6 +323,7 @@ def summary_section(result: ScenarioResult, context: dict) -> c.SummarySection:
         c.Heading("Summary", 1),
         problems(result, context),
         _summary_table(result),
+        hybrid.hybrid_limits(result),
         comparison_table(result),
         peer_tables(result),
         headlines,
@@ -441,9 +445,11 @@ def phase_table(result: ScenarioResult, vehicle: VehicleInputs, cycle: Cycle) ->
     part = ph[(ph["vehicle"] == vehicle.id) & (ph["cycle"] == cycle.name)]
     whole = sm[(sm["vehicle"] == vehicle.id) & (sm["cycle"] == cycle.name)]
     columns = [c.column("Phase", numeric=False), c.column("From\u2013to", "s")]
+    names = list(_PHASE_FIELDS)
+    if hybrid.has_battery(vehicle):  # beside the hybrid's; each phase books its own balance
+        names.insert(5, "cs_hybrid_fuel_l_100km")
     columns += [
-        c.column(capital(FIELD_BY_NAME[n].description), FIELD_BY_NAME[n].unit)
-        for n in _PHASE_FIELDS
+        c.column(capital(FIELD_BY_NAME[n].description), FIELD_BY_NAME[n].unit) for n in names
     ]
     columns.append(c.column("Mild hybrid from the start", "L/100 km"))
     rows = []
@@ -451,20 +457,20 @@ def phase_table(result: ScenarioResult, vehicle: VehicleInputs, cycle: Cycle) ->
     dist = part["distance_km"].cumsum().to_numpy(dtype=float)
     for k, rec in enumerate(part.to_dict(orient="records")):
         cells = [rec["phase"], f"{rec['start_s']:g}\u2013{rec['end_s']:g}"]
-        cells += [fmt(rec[n], FIELD_BY_NAME[n].unit) for n in _PHASE_FIELDS]
+        cells += [fmt(rec[n], FIELD_BY_NAME[n].unit) for n in names]
         cells.append(fmt(fuel[k] / dist[k] * 100.0 if dist[k] > 0 else None, "L/100 km"))
         rows.append(c.Row(tuple(cells), False))
     for rec in whole.to_dict(orient="records"):
         t0, t1 = float(cycle.time_s[0]), float(cycle.time_s[-1])
         cells = ["whole cycle", f"{t0:g}\u2013{t1:g}"]
-        cells += [fmt(rec[n], FIELD_BY_NAME[n].unit) for n in _PHASE_FIELDS]
+        cells += [fmt(rec[n], FIELD_BY_NAME[n].unit) for n in names]
         cells.append(fmt(rec["hybrid_fuel_l_100km"], "L/100 km"))
         rows.append(c.Row(tuple(cells), True))
     return c.table(
         f"{vehicle.name} on {cycle.name}: consumption per phase and over the whole cycle.",
         columns,
         rows,
-        phase_note(part),
+        " ".join(filter(None, (phase_note(part), hybrid.phase_note(vehicle)))),
         size="small",
     )
 
@@ -527,6 +533,7 @@ def _main_vehicle(result: ScenarioResult, v: VehicleInputs, main: Cycle) -> c.Ma
             _fuel_caption(v, main, "the paper's Figures 11 and 12", t),
             _series("fuel_cumulative", t, main),
         ),
+        hybrid.battery_figure(v, main, _series("battery_energy", t, main)),
     )
 
 
