@@ -10,6 +10,7 @@ baseline (in place of one near-identical table per vehicle).
 
 from __future__ import annotations
 
+import pandas as pd
 from markupsafe import Markup
 
 from ...models import ASPECTS, PARAMETER_BY_NAME
@@ -17,6 +18,7 @@ from ...resolved import VehicleInputs
 from ...run import ScenarioResult
 from . import context as c
 from .format import FIELD_BY_NAME, capital, fmt, fmt_entered, symbol_html, unit_html
+from .hybrid import any_battery
 
 _FIGURES = ("fuel_l_100km", "hybrid_fuel_l_100km", "fuel_saving_pct")
 
@@ -41,11 +43,28 @@ def _delta(value, unit: str) -> str:
     return text if text.startswith(("-", "\u2013")) or float(text) == 0 else "+" + text
 
 
+def _with_cs(result: ScenarioResult, table: pd.DataFrame) -> pd.DataFrame:
+    """The variants' table with the charge-sustaining consumption and its Δ (a battery's)."""
+    cs = "cs_hybrid_fuel_l_100km"
+    by = result.summary.set_index(["vehicle", "cycle"])[cs]
+    pairs = zip(table["vehicle"], table["cycle"], strict=True)
+    table = table.assign(**{cs: [float(by[p]) for p in pairs]})
+    base = table[table["vehicle"] == result.variants.baseline].set_index("cycle")[cs]
+    ref = table["cycle"].map(base)
+    return table.assign(**{f"delta_{cs}_pct": (table[cs] - ref) / ref.abs() * 100.0})
+
+
 def delta_table(result: ScenarioResult) -> c.Table:
     var = result.variants
     names = {vid: v.name for vid, v in result.vehicles.items()}
     columns = [c.column("Cycle", numeric=False), c.column("Vehicle", numeric=False)]
-    for n in _FIGURES:
+    shown, table = _FIGURES, var.table
+    if any_battery(result):  # beside the hybrid's: the figure without borrowed energy
+        shown, table = (
+            (*_FIGURES[:2], "cs_hybrid_fuel_l_100km", _FIGURES[2]),
+            _with_cs(result, table),
+        )
+    for n in shown:
         f = FIELD_BY_NAME[n]
         columns.append(c.column(capital(f.description), f.unit))
         columns.append(c.column("\u0394", "%" if f.unit != "%" else "pt"))
@@ -53,13 +72,13 @@ def delta_table(result: ScenarioResult) -> c.Table:
     order = {cy.name: k for k, cy in enumerate(result.scenario.cycles)}
     vorder = {vid: k for k, vid in enumerate(result.vehicles)}
     recs = sorted(
-        var.table.to_dict(orient="records"),
+        table.to_dict(orient="records"),
         key=lambda r: (order.get(r["cycle"], 0), vorder.get(r["vehicle"], 0)),
     )
     for rec in recs:
         base = rec["vehicle"] == var.baseline
         cells = [rec["cycle"], names.get(rec["vehicle"], rec["vehicle"])]
-        for n in _FIGURES:
+        for n in shown:
             unit = FIELD_BY_NAME[n].unit
             cells.append(fmt(rec[n], unit))
             key = f"delta_{n}" if unit == "%" else f"delta_{n}_pct"
