@@ -141,3 +141,17 @@ def test_the_variants_compare_the_charge_sustaining_consumption_only_with_a_batt
         assert row.cells[k] == fmt(by[(names[row.cells[1]], row.cells[0])], "L/100 km")
     _, cols, _ = labels(ROOT / "scenarios" / "hill_variants.yaml")
     assert not any("charge-sustaining" in c for c in cols)
+
+
+def test_the_workbook_charts_the_battery_energy_where_a_vehicle_has_a_battery(tmp_path):
+    import zipfile
+
+    from roadload.exporters.workbook import write_workbook
+
+    result = roadload.run_scenario(roadload.load_scenario(VAN))
+    (path,) = write_workbook(result, tmp_path, {**report_context(result), "build_time": BUILT})
+    with zipfile.ZipFile(path) as z:
+        charts = [z.read(n).decode() for n in z.namelist() if n.startswith("xl/charts/chart")]
+    battery = [x for x in charts if "Battery energy (state of charge)" in x]
+    batteries = sum(has_battery(v) for v in result.vehicles.values())
+    assert len(battery) == batteries * len(result.scenario.cycles) == 6

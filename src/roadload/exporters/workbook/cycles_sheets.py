@@ -89,7 +89,8 @@ def _mark_series(sheet: str, plan: DataSheet, y_row: int) -> dict:
 
 def add_charts(wb, ws, plan: DataSheet) -> int:
     """Speed, acceleration, cumulative work per load [MJ] and cumulative fuel, each over
-    the cycle's time with its phase marks; returns the last row they cover."""
+    the cycle's time with its phase marks, and the battery's energy [MJ] where the vehicle
+    has one; returns the last row they cover."""
     from ..figures import COLORS
 
     sheet = plan.sheet
@@ -138,8 +139,12 @@ def add_charts(wb, ws, plan: DataSheet) -> int:
     fuel.add_series(series("fuel_cum_l", "conventional, Eq. (15)", COLORS["conventional"]))
     fuel.add_series(series("hybrid_fuel_cum_l", "mild hybrid, Eq. (20)", COLORS["hybrid"]))
     charts = (speed, accel, work, fuel)
+    if plan.battery:  # the state of charge, the recursion (B), after the paper's charts
+        battery = scatter("Battery energy (state of charge)", "energy [MJ]", "0.00,,")
+        battery.add_series(series("battery_energy_j", "battery energy E", COLORS["hybrid"]))
+        charts = (*charts, battery)
     for k, chart in enumerate(charts):
-        if has_marks:
+        if has_marks and k < len(MARK_Y_ROWS):
             chart.add_series(_mark_series(sheet, plan, MARK_Y_ROWS[k]))
         ws.insert_chart(k * CHART_ROWS, CHART_COL, chart, {"x_offset": 5, "y_offset": 5})
     return len(charts) * CHART_ROWS

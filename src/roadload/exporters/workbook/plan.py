@@ -37,6 +37,8 @@ class DataSheet:
     """(phase, start_s, end_s, first 0-based table row, last row) per phase."""
     end_s: float = 0.0
     """Time of the cycle's last sample [s]: where the charts' time axes end."""
+    battery: bool = False
+    """The vehicle's mild hybrid has a battery: its energy gets a chart."""
 
 
 def phase_rows(table, cycle, where: str) -> list[PhaseRows]:
@@ -53,6 +55,11 @@ def phase_rows(table, cycle, where: str) -> list[PhaseRows]:
             raise ExportError(f"{where}: the rows of phase {ph.name!r} are not contiguous")
         out.append((ph.name, ph.start_s, ph.end_s, first, last))
     return out
+
+
+def _has_battery(vehicle) -> bool:
+    m = vehicle.models.get("recovery")
+    return m is not None and m.name == "battery"
 
 
 def plan_sheets(result: ScenarioResult) -> tuple[dict[str, dict[str, str]], list[DataSheet]]:
@@ -77,6 +84,7 @@ def plan_sheets(result: ScenarioResult) -> tuple[dict[str, dict[str, str]], list
             n_rows=len(table),
             phase_rows=phase_rows(table, cycle, where),
             end_s=float(table["time_s"].iloc[-1]) if len(table) else 0.0,
+            battery=_has_battery(vehicle),
         )
         plans.append(plan)
     missing = [
