@@ -29,7 +29,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("scenario",),
     # the method
     ("parameters",),
-    ("summary", "comparison"),
+    ("summary", "comparison", "combined"),
     ("engine",),
     ("study_results",),
     ("studies",),

@@ -34,7 +34,7 @@ def vehicle_with(old: str, new: str) -> str:
         (
             vehicle_with("mass_kg: 1200", "mass_kgg: 1200"),
             "s.yaml: vehicles[0].mass_kgg: unknown key: did you mean 'mass_kg'? allowed keys are "
-            "id, name, mass_kg, drag_coefficient, frontal_area_m2, road_load, "
+            "id, name, mass_kg, mass_lb, drag_coefficient, frontal_area_m2, road_load, "
             "rolling_resistance, rotating_masses, engine_efficiency, driveline_efficiency, "
             "recovery_efficiency, fuel, idle_fuel_l_h, stop_start, auxiliary_power_kw, payload_kg, "
             "recovery_power_kw, battery",
@@ -93,7 +93,8 @@ def vehicle_with(old: str, new: str) -> str:
         (
             scenario_yaml() + "\nvehicels: []\n",
             "s.yaml: vehicels: unknown key: did you mean 'vehicles'? allowed keys are scenario, "
-            "title, description, cycles, constants, vehicles, references, baseline, studies",
+            "title, description, cycles, constants, vehicles, references, baseline, studies, "
+            "combined",
         ),
         (
             scenario_yaml(vehicles="\n  - {id: a, inherits: zz}"),

@@ -64,3 +64,25 @@ BUILTIN_FUELS: dict[str, Fuel] = {
         ),
     )
 }
+
+
+FUEL_ALIASES: dict[str, tuple[str, str]] = {
+    "petrol": ("E5", "'petrol' read as E5: EN 228 pump petrol, sold as E5 (and E10) in Europe"),
+    "gasoline": ("E10", "'gasoline' read as E10: US pump gasoline is E10"),
+}
+"""Names a scenario may give for a built-in fuel (case-insensitive): (the fuel, the choice
+as the fuel table's source text states it). Not fuels of their own."""
+
+
+def builtin_fuel(name: str) -> tuple[Fuel, str] | None:
+    """The built-in fuel a name or alias stands for (case-insensitive) and, for an alias,
+    the choice it makes ("" for a fuel's own name); None for no built-in fuel."""
+    if name in BUILTIN_FUELS:
+        return BUILTIN_FUELS[name], ""
+    by_lower = {k.lower(): f for k, f in BUILTIN_FUELS.items()}
+    if name.lower() in by_lower:
+        return by_lower[name.lower()], ""
+    alias = FUEL_ALIASES.get(name.lower())
+    if alias is None:
+        return None
+    return BUILTIN_FUELS[alias[0]], alias[1]

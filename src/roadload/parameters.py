@@ -125,11 +125,13 @@ def inherited_models(
 
 
 def entered_values(vehicle: Vehicle) -> dict[str, str]:
-    """The road-load coefficients as entered when the scenario gave the US ones."""
+    """The mass and the road-load coefficients as entered when the scenario gave the US
+    ones (``mass_lb``, ``f0_lbf``, ...)."""
+    out = {"mass_kg": f"{vehicle.mass_lb:g} lb"} if vehicle.mass_lb is not None else {}
     rl = vehicle.road_load
     if rl is None or rl.f0_lbf is None:
-        return {}
-    return {
+        return out
+    return out | {
         "f0_n": f"{rl.f0_lbf:g} lbf",
         "f1_n_per_kmh": f"{rl.f1_lbf_per_mph:g} lbf/mph",
         "f2_n_per_kmh2": f"{rl.f2_lbf_per_mph2:g} lbf/mph\u00b2",

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
+from .combined import combined_figures
 from .comparison import Variants, compare_variants
 from .cycles import CycleFacts, canonical_name
 from .engine import frame, interval_arrays
@@ -100,6 +101,13 @@ class ScenarioResult:
     """The constants the engine used (g, air density), by parameter name."""
     variants: Variants | None = None
     """Every vehicle against the scenario's baseline, when it has several vehicles."""
+
+    @property
+    def combined(self) -> pd.DataFrame:
+        """One row per vehicle: the US city, highway, 55/45 and label figures when the
+        scenario has FTP-75 and HWFET, and its ``combined:`` weighting when it names one
+        (:mod:`roadload.combined`); an empty frame when neither."""
+        return combined_figures(self.summary, self.scenario.spec.combined)
 
     def table(self, vehicle_id: str, cycle_name: str) -> pd.DataFrame:
         """The per-interval table of a vehicle on a cycle (a built-in cycle's alias will do).

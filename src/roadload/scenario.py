@@ -46,6 +46,7 @@ from .schema import (
     ScenarioFile,
     Study,
     Vehicle,
+    combined_problems,
     field_limits,
     formula_start_problem,
     loc,
@@ -210,6 +211,8 @@ def _resolve_inheritance(raw_vehicles: list, path: Path | None) -> list:
                 drop = {"id", "name", "road_load"}
             else:
                 drop = {"id", "name"}
+            if "mass_kg" in v or "mass_lb" in v:  # the mass in kg or in lb replace each other
+                drop = drop | {"mass_kg", "mass_lb"}
             out = {
                 **{k: val for k, val in parent.items() if k not in drop},
                 **{k: val for k, val in v.items() if k != "inherits"},
@@ -455,6 +458,7 @@ def parse_scenario(
     loaded = _tell_apart(list(spec.cycles), loaded, base)
     names = [c.name for c in loaded]
     problems = _cycle_name_problems(spec, loaded) + _reference_problems(spec, names)
+    problems += combined_problems(spec.combined, names)
     vids = [v.id for v in spec.vehicles]
     if spec.baseline is not None and spec.baseline not in vids:
         problems.append(

@@ -28,10 +28,10 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from . import models
-from .cycles import MAX_SAMPLES_CEILING
-from .fuels import BUILTIN_FUELS
+from .cycles import MAX_SAMPLES_CEILING, canonical_name
+from .fuels import BUILTIN_FUELS, builtin_fuel
 from .limits import FIELD_LIMITS, Limit
-from .units import KM_PER_MILE, N_PER_LBF
+from .units import KM_PER_MILE, N_PER_LBF, mass_kg_from_lb
 
 # strict: a YAML `true` or "1200" is not a number here (ints are accepted)
 Positive = Annotated[float, Field(gt=0, strict=True)]
@@ -257,6 +257,9 @@ class Vehicle(_Strict):
     id: Id
     name: str = ""
     mass_kg: _bounded("mass_kg")
+    mass_lb: Positive | None = Field(default=None, exclude=True)
+    """The test weight as entered in lb (the EPA test car lists' ETW), or None; read as
+    ``mass_kg`` (and left out of a dump, which gives ``mass_kg``)."""
     drag_coefficient: _bounded("drag_coefficient") | None = None
     frontal_area_m2: _bounded("frontal_area_m2") | None = None
     road_load: RoadLoad | None = None
@@ -280,25 +283,42 @@ class Vehicle(_Strict):
     recovery_power_kw: _bounded("recovery_power_kw") | None = None
     battery: Battery | None = None  # type: ignore[valid-type]
 
+    @model_validator(mode="before")
+    @classmethod
+    def _mass_in_lb(cls, data: Any):
+        if not isinstance(data, dict) or "mass_lb" not in data:
+            return data
+        if "mass_kg" in data:
+            raise ValueError("give mass_kg or mass_lb (the test weight in lb), not both")
+        lb = data["mass_lb"]
+        if not isinstance(lb, int | float) or isinstance(lb, bool) or not lb > 0:
+            return data  # the field's own check says what is wrong
+        kg, limit = mass_kg_from_lb(float(lb)), LIMITS["mass_kg"]
+        if not limit.low <= kg <= limit.high:
+            raise ValueError(
+                f"mass_lb: {lb:g} lb is {kg:g} kg, outside mass_kg's range "
+                f"{limit.low:g} to {limit.high:g} kg"
+            )
+        return {**data, "mass_kg": kg}
+
     @field_validator("fuel", mode="before")
     @classmethod
     def _builtin_fuel(cls, value):
         if isinstance(value, str):
-            fuel = BUILTIN_FUELS.get(value) or {k.lower(): f for k, f in BUILTIN_FUELS.items()}.get(
-                value.lower()
-            )
-            if fuel is None:
+            found = builtin_fuel(value)
+            if found is None:
                 raise PydanticCustomError(
                     "unknown_fuel",
                     "unknown fuel {value}; built-in fuels are {known}, or give a mapping "
                     "with density_kg_m3 and gcv_mj_kg",
                     {"value": repr(value), "known": ", ".join(BUILTIN_FUELS)},
                 )
+            fuel, choice = found
             return FuelSpec(
                 name=fuel.name,
                 density_kg_m3=fuel.density_kg_m3,
                 gcv_mj_kg=fuel.gcv_mj_kg,
-                source=fuel.source,
+                source=f"{choice}; {fuel.source}" if choice else fuel.source,
                 co2_kg_per_l=fuel.co2_kg_per_l,
                 co2_source=fuel.co2_source,
             )
@@ -539,6 +559,49 @@ class ScenarioFile(_Strict):
     """The vehicle the others are compared with (default: the first listed)."""
     studies: list[Any] = []
     """Validated one by one (see :func:`parse_scenario`)."""
+    combined: dict[str, Annotated[float, Field(strict=True)]] | None = None
+    """A weighting of the scenario's cycles (``{ftp75: 0.55, hwfet: 0.45}``) for a combined
+    consumption per vehicle (:mod:`roadload.combined`); the cycles are checked against the
+    scenario's once they are loaded (:func:`combined_problems`)."""
+
+    @field_validator("combined")
+    @classmethod
+    def _weights(cls, value):
+        if value is None:
+            return value
+        if not value:
+            raise ValueError("name at least one cycle with its weight")
+        for cycle, weight in value.items():
+            if not weight > 0:
+                raise ValueError(f"the weight of {cycle} must be > 0, got {weight:g}")
+        total = sum(value.values())
+        if abs(total - 1.0) > COMBINED_TOLERANCE:
+            terms = " + ".join(f"{w:g}" for w in value.values())
+            raise ValueError(f"the weights must sum to 1, got {terms} = {total:.12g}")
+        return value
+
+
+COMBINED_TOLERANCE = 1e-9
+"""How far the weights of ``combined:`` may sum from 1."""
+
+
+def combined_problems(combined: dict[str, float] | None, names: list[str]):
+    """(field, message) for each cycle of ``combined:`` the scenario does not have."""
+    problems: list[tuple[str, str]] = []
+    seen: dict[str, str] = {}
+    for key in combined or {}:
+        name = key if key in names else canonical_name(key)
+        where = f"combined.{key}"
+        if name is None:
+            problems.append((where, f"unknown cycle {key!r}; the scenario's cycles are "
+                                    + ", ".join(names)))  # fmt: skip
+        elif name not in names:
+            problems.append((where, f"cycle {key!r} is not in the scenario; its cycles are "
+                                    + ", ".join(names)))  # fmt: skip
+        elif name in seen:
+            problems.append((where, f"names cycle {name!r} twice (as {seen[name]!r} too)"))
+        seen.setdefault(name or key, key)
+    return problems
 
 
 def loc(parts: Sequence) -> str:

@@ -28,6 +28,10 @@ KMH_PER_M_S = 3.6
 KM_PER_MILE = 1.609344
 """Kilometres in one international mile (exact)."""
 
+KG_PER_LB = 0.45359237
+"""Kilograms in one avoirdupois pound (exact, by the international yard and pound agreement
+of 1959): the EPA test car lists give the test weight (ETW) in lb."""
+
 N_PER_LBF = 4.4482216152605
 """Newtons in one pound-force (exact: 0.45359237 kg x 9.80665 m/s2)."""
 
@@ -62,6 +66,11 @@ def speed_kmh_from_mph(speed_mph):
     return speed_mph * KM_PER_MILE
 
 
+def mass_kg_from_lb(mass_lb):
+    """Mass [kg] from mass [lb]."""
+    return mass_lb * KG_PER_LB
+
+
 def mpg_us_from_l_100km(fuel_l_100km):
     """Fuel economy [US mpg] from a consumption [L/100 km] (NaN where it is not > 0)."""
     return _inverse(MPG_US_L_100KM, fuel_l_100km)
@@ -92,6 +101,10 @@ SPEED_UNITS_TO_KMH = {
 
 
 UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (
+    ("_lbf_per_mph2", "lbf/mph2"),
+    ("_lbf_per_mph", "lbf/mph"),
+    ("_lbf", "lbf"),
+    ("_lb", "lb"),
     ("_kwh_100km", "kWh/100 km"),
     ("_l_100km", "L/100 km"),
     ("_kg_per_l", "kg/L"),

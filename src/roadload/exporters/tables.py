@@ -237,11 +237,16 @@ def write_interval_tables(result: ScenarioResult, folder: Path) -> list[Path]:
 
 
 def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Path]:
-    """summary.csv, summary_phases.csv, summary.json and <vehicle>/<cycle>.csv."""
+    """summary.csv, summary_phases.csv, summary.json and <vehicle>/<cycle>.csv; combined.csv
+    where the run has combined figures."""
     written = write_interval_tables(result, folder)
     for name, df in (("summary.csv", result.summary), ("summary_phases.csv", result.phases)):
         write_csv(folder / name, df)
         written.append(folder / name)
+    combined = result.combined  # per vehicle, where the scenario has FTP-75 and HWFET or
+    if not combined.empty:  # a combined: weighting (roadload.combined); else no file
+        write_csv(folder / "combined.csv", combined)
+        written.append(folder / "combined.csv")
     doc = {
         "scenario": result.scenario.id,
         "title": result.scenario.title,
@@ -257,6 +262,8 @@ def write_tables(result: ScenarioResult, folder: Path, context: dict) -> list[Pa
         # files of other formats in the report folder older than this run's inputs
         "stale": _jsonable(list(context.get("stale", []))),
     }
+    if not combined.empty:
+        doc["combined"] = _records(combined)
     path = folder / "summary.json"
     atomic_write_text(path, json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False) + "\n")
     written.append(path)

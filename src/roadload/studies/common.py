@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import difflib
+from collections.abc import Callable
 
 from pydantic import ValidationError
 
@@ -14,6 +15,7 @@ from ..parameters import vehicle_parameters
 from ..problems import StudyFailure
 from ..scenario import Scenario
 from ..schema import Constants, Vehicle, pydantic_problems
+from ..units import KM_PER_MILE, N_PER_LBF, mass_kg_from_lb
 
 FIGURES = tuple(f.name for f in SUMMARY_FIELDS)
 MAX_VALUES = 1_000_000
@@ -66,6 +68,28 @@ def _fields() -> dict[str, str]:
 
 FIELDS: dict[str, str] = _fields()
 """Field path (as in the scenario) -> engine parameter name."""
+
+
+US_FIELDS: dict[str, tuple[str, Callable]] = {
+    "mass_lb": ("mass_kg", mass_kg_from_lb),
+    "road_load.f0_lbf": ("road_load.f0_n", lambda x: x * N_PER_LBF),
+    "road_load.f1_lbf_per_mph": ("road_load.f1_n_per_kmh", lambda x: x * N_PER_LBF / KM_PER_MILE),
+    "road_load.f2_lbf_per_mph2": (
+        "road_load.f2_n_per_kmh2",
+        lambda x: x * N_PER_LBF / KM_PER_MILE**2,
+    ),
+}
+"""A US field name a sweep may vary -> (the SI field it sets, its values in SI), converted
+as the schema converts a vehicle's (the same operations, so the same bits)."""
+
+
+def us_field(name: str) -> tuple[str, str, Callable] | None:
+    """(US field path, SI field path, conversion) for a US field name (a path or its last
+    component: ``mass_lb``, ``f0_lbf``), or None for any other name."""
+    for path, (si, convert) in US_FIELDS.items():
+        if name in (path, path.rsplit(".", 1)[-1]):
+            return path, si, convert
+    return None
 
 
 def resolve_field(name: str) -> str:

@@ -21,6 +21,7 @@ from .common import (
     resolved_field,
     study_cycles,
     study_vehicles,
+    us_field,
     validated,
 )
 
@@ -79,10 +80,15 @@ def _derived(field: str, values: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def run_sweep(scenario: Scenario, index: int, study: SweepStudy):
-    values = np.asarray(study.value_list(), dtype=float)
+    given = np.asarray(study.value_list(), dtype=float)
     vehicles = study_vehicles(scenario, index, study, study.vehicles)
     cycles = study_cycles(scenario, index, study, study.cycles)
-    field = resolved_field(scenario, index, study, study.field)
+    us = us_field(study.field)  # a US field (mass_lb): set in SI, its table shows lb
+    if us is not None:
+        shown, field, values = us[0], us[1], us[2](given)
+    else:
+        field = resolved_field(scenario, index, study, study.field)
+        shown, values = field, given
     if study.vehicles is None:  # every vehicle: those without the field are skipped, and said
         skipped = [
             {"vehicle": v.id, "reason": why}
@@ -96,16 +102,17 @@ def run_sweep(scenario: Scenario, index: int, study: SweepStudy):
         skipped = []  # a vehicle the study names must have the field
     frames = []
     for vehicle in vehicles:
-        field, parameter = check_field(scenario, index, study, vehicle, study.field)
+        name = study.field if us is None else field  # as the study gives it, or in SI
+        field, parameter = check_field(scenario, index, study, vehicle, name)
         for value in {values.min(), values.max()}:  # the ranges allowed are intervals
             validated(scenario, index, study, vehicle, field, float(value))
-        column = column_of(field)
+        column = column_of(shown)
         for cycle in cycles:
             figures = sweep_rows(cycle, vehicle, scenario.constants, parameter, values)
             frames.append(
                 pd.DataFrame(
                     {
-                        column: values,
+                        column: given,
                         **_derived(field, values),
                         "vehicle": vehicle.id,
                         "cycle": cycle.name,
@@ -116,11 +123,11 @@ def run_sweep(scenario: Scenario, index: int, study: SweepStudy):
     table = pd.concat(frames, ignore_index=True)
     return SweepResult(
         id=study.id,
-        title=study.title or f"Sweep of {field}",
+        title=study.title or f"Sweep of {shown}",
         table=table,
-        field=field,
-        column=column_of(field),
-        values=tuple(values.tolist()),
+        field=shown,
+        column=column_of(shown),
+        values=tuple(given.tolist()),
         vehicles=tuple(v.id for v in vehicles),
         cycles=tuple(c.name for c in cycles),
         skipped=tuple(SkippedVehicle(**s) for s in skipped),

@@ -222,6 +222,11 @@ class SummarySection:
     has_references: bool = doc("whether the scenario gives reference values (Eq. (18))")
     n_vehicles: int = doc("vehicles of the scenario")
     n_cycles: int = doc("cycles of the scenario")
+    combined: tuple[Table, ...] = doc(
+        "the combined figures per vehicle: US city, highway, 55/45 and label values, and "
+        "the scenario's combined: weighting (none where the scenario has neither)",
+        default=(),
+    )
 
 
 @dataclass(frozen=True)

@@ -101,6 +101,9 @@ def attachments(result: ScenarioResult, context: dict) -> list[Embedded]:
         ("summary_phases.csv", result.phases, "summary per phase"),
     ):
         out.append(Embedded(name, csv_text(df).encode("utf-8"), what, "Data"))
+    if not result.combined.empty:
+        text = csv_text(result.combined).encode("utf-8")
+        out.append(Embedded("combined.csv", text, "combined figures per vehicle", "Data"))
     return out
 
 

@@ -23,6 +23,7 @@ from ...study_results import SolveResult
 from .. import figures as figs
 from .. import notes
 from . import context as c
+from .combined import combined_table
 from .format import FIELD_BY_NAME, capital, fmt, fmt_entered, symbol_html, unit_html
 from .numbering import number
 from .studies import failed_study_section, solve_headline, study_section
@@ -327,6 +328,7 @@ def summary_section(result: ScenarioResult, context: dict) -> c.SummarySection:
         "reference_fuel_l_100km" in result.summary.columns,
         len(result.vehicles),
         len(result.scenario.cycles),
+        combined_table(result),
     )
 
 
