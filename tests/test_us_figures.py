@@ -291,3 +291,58 @@ def test_the_pdf_combined_table(tmp_path):
     assert "0.55 \u00d7 ftp75 + 0.45 \u00d7 hwfet" in table.caption
     assert combined_table(run(scenario_yaml())) == ()
     assert math.isfinite(float(table.rows[0].cells[2]))
+
+
+# -- the workbook's Summary sheet ------------------------------------------------------
+
+
+def _combined_cells(path, data_only=False):
+    """{(vehicle, column id): formula (or value)} of the Summary sheet's combined tables."""
+    import openpyxl
+
+    ws = openpyxl.load_workbook(path, data_only=data_only)["Summary"]
+    out, ids = {}, None
+    for row in ws.iter_rows(values_only=True):
+        if row and row[0] == "vehicle":
+            ids = row
+        elif (
+            ids is not None
+            and row[0] not in (None, "vehicle")
+            and ids[1]
+            and ("mpg_us" in ids[1] or "combined" in ids[1])
+        ):
+            out |= {(row[0], i): v for i, v in zip(ids[1:], row[1:], strict=False) if i}
+        else:
+            ids = None if row[0] is None else ids
+    return out
+
+
+def _us_workbook(tmp_path):
+    from roadload.exporters.workbook import write_workbook
+
+    text = scenario_yaml("[ftp75, hwfet]", extra="\ncombined: {ftp75: 0.55, hwfet: 0.45}\n")
+    result = run_file(tmp_path / "s.yaml", text)
+    (path,) = [p for p in write_workbook(result, tmp_path / "out", report_context(result))
+               if p.suffix == ".xlsx"]  # fmt: skip
+    return result, path
+
+
+def test_the_workbook_gives_the_combined_figures_as_formulas(tmp_path):
+    result, path = _us_workbook(tmp_path)
+    cells = _combined_cells(path)
+    assert cells[("ref-1200", "label_city_mpg_us")].startswith("=1/(0.003259+1.1805/B")
+    assert cells[("ref-1200", "combined_fuel_l_100km")].startswith("=0.55*")
+    assert {k for _, k in cells} == set(result.combined.columns) - {"vehicle"}
+
+
+def test_libreoffice_recalculates_the_combined_figures_to_the_engine(tmp_path):
+    from lo_recalc import recalculate, require_soffice
+
+    require_soffice()
+    result, path = _us_workbook(tmp_path)
+    copy = recalculate([path], tmp_path / "recalculated")[path]
+    values = _combined_cells(copy, data_only=True)
+    engine = result.combined.set_index("vehicle")
+    assert len(values) == engine.size
+    for (vehicle, name), value in values.items():
+        assert value == pytest.approx(engine.loc[vehicle, name], rel=1e-9), name

@@ -25,6 +25,7 @@ from ...columns import COLUMNS, REFERENCE_FIELDS, SUMMARY_FIELDS
 from ...errors import ExportError
 from ...limits import FIELD_LIMITS
 from ...run import ScenarioResult
+from .combined import write_combined
 from .formats import Formats, cached, print_setup, write_strings
 from .formulas import EMPTY_RANGE, REFERENCE_INPUTS, SUMMARY_FORMULAS, TEMPLATE_FIELD, TEXT_FIELDS
 from .layout import CHART_COL, DATA_FIRST_ROW, quote_sheet
@@ -398,6 +399,11 @@ def write_summary(
             phase_records,
             phase_placed,
         )
+    cells = {
+        (records[i][0][0], records[i][0][1], name): f"Summary!{cell}"
+        for (i, name), cell in placed.cells.items()
+    }
+    row = write_combined(ws, f, row, result, cells)
     width = max(
         [len(LEAD_PHASE) + len(n) for _, n in phase_groups]
         + [len(LEAD) + len(n) for _, n in groups]
@@ -409,7 +415,4 @@ def write_summary(
     # the chart spans about CHART_WIDTH_PX / 89 px columns of width 12
     print_setup(ws, row, max(width - 1, chart_col + CHART_WIDTH_PX // 89))
     ws.set_footer("&L&A&RPage &P of &N")
-    return {
-        (records[i][0][0], records[i][0][1], name): f"Summary!{cell}"
-        for (i, name), cell in placed.cells.items()
-    }
+    return cells
