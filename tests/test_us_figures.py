@@ -224,6 +224,12 @@ def test_a_child_in_lb_replaces_its_parents_kg():
     child = "\n  - {id: child, inherits: ref-1200, mass_lb: 3000}\n"
     result = run(scenario_yaml(vehicles=TABLE1_VEHICLE + child))
     assert result.vehicles["child"].parameters["mass_kg"] == 3000 * LB
+    assert "mass_kg" not in result.vehicles["child"].inherited  # its own, given in lb
+    assert result.vehicles["child"].entered == {"mass_kg": "3000 lb"}
+    grandchild = "\n  - {id: grandchild, inherits: child, payload_kg: 100}\n"
+    again = run(scenario_yaml(vehicles=TABLE1_VEHICLE + child + grandchild))
+    assert again.vehicles["grandchild"].parameters["mass_kg"] == 3000 * LB
+    assert "mass_kg" in again.vehicles["grandchild"].inherited
     assert result.vehicles["ref-1200"].parameters["mass_kg"] == 1200
 
 

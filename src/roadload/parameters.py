@@ -74,6 +74,8 @@ def resolve_vehicle(
         if aspect == "road_terms":
             out.update(base)
     heads = field_heads(models)
+    if vehicle.mass_lb is not None:  # the mass as the vehicle gives it
+        heads["mass_kg"] = "mass_lb"
     inherited = (
         frozenset(n for n in out if heads.get(n, n) not in own_keys) if parent else frozenset()
     )
