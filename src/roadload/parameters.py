@@ -74,6 +74,8 @@ def resolve_vehicle(
         if aspect == "road_terms":
             out.update(base)
     heads = field_heads(models)
+    if vehicle.mass_lb is not None:  # the mass as the vehicle gives it
+        heads["mass_kg"] = "mass_lb"
     inherited = (
         frozenset(n for n in out if heads.get(n, n) not in own_keys) if parent else frozenset()
     )
@@ -125,11 +127,13 @@ def inherited_models(
 
 
 def entered_values(vehicle: Vehicle) -> dict[str, str]:
-    """The road-load coefficients as entered when the scenario gave the US ones."""
+    """The mass and the road-load coefficients as entered when the scenario gave the US
+    ones (``mass_lb``, ``f0_lbf``, ...)."""
+    out = {"mass_kg": f"{vehicle.mass_lb:g} lb"} if vehicle.mass_lb is not None else {}
     rl = vehicle.road_load
     if rl is None or rl.f0_lbf is None:
-        return {}
-    return {
+        return out
+    return out | {
         "f0_n": f"{rl.f0_lbf:g} lbf",
         "f1_n_per_kmh": f"{rl.f1_lbf_per_mph:g} lbf/mph",
         "f2_n_per_kmh2": f"{rl.f2_lbf_per_mph2:g} lbf/mph\u00b2",
