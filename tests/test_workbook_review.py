@@ -225,3 +225,14 @@ def test_a_cycle_sheet_no_row_names_is_an_error(tmp_path):
             "'cycle_example' in its cycle column, or delete the sheet",
         )
     ]
+
+
+def test_a_mass_given_in_lb_edited_in_its_kg_cell(tmp_path):
+    text = COAST.replace("    mass_kg: 1400\n", "    mass_lb: 3500\n", 1)
+    book = workbook_of(text, tmp_path)
+    assert read_workbook(book).vehicles[0].mass_kg == 3500 * 0.45359237  # unedited: as given
+    edited_book = edited(book, tmp_path / "e.xlsx", {"coast_mass_kg": 1600})
+    got = read_workbook(edited_book)
+    assert [v.mass_kg for v in got.vehicles] == [1600.0, 1600.0]  # the variant gives its own
+    want = roadload.parse_scenario(COAST.replace("    mass_kg: 1400\n", "    mass_kg: 1600\n", 1))
+    assert roadload.run_scenario(got).summary.equals(roadload.run_scenario(want).summary)

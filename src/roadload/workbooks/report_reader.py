@@ -36,6 +36,7 @@ from ..exporters.workbook.layout import DATA_FIRST_ROW, DATA_NAME_ROW
 from ..exporters.workbook.source import STATE_VERSION, decode_samples
 from ..models import MODELS, PARAMETER_BY_NAME, get, of_aspect
 from ..parameters import field_heads
+from ..studies.common import US_FIELDS
 from ..yamlio import load_yaml_text
 from .cells import BLANK, FORMULA, NUMBER, TEXT, Cells, cell_text, formula_target, kind_of
 from .located import Described, number_problem, switch_value, unit_words
@@ -331,6 +332,9 @@ def _set_head(r: _Reader, vs: _Vehicles, vid: str, raw_v: dict, head: str, model
     # dropped and the default model run in silence
     if head not in SWITCHABLE and (head not in heads.values() or heads.get(head) == head):
         now = vs.params[vid].get(head)
+        for us, (si, _) in US_FIELDS.items():  # the cell is SI: its US key gives way
+            if si == head:
+                raw_v.pop(us, None)
         if now is not None and now[0] == "value":
             raw_v[head] = now[1]
         else:
