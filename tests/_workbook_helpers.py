@@ -86,6 +86,7 @@ def expected_values(sheets: dict[str, list[list]], result: ScenarioResult) -> di
     phases = {
         (r["vehicle"], r["cycle"], r["phase"]): r for r in result.phases.to_dict(orient="records")
     }
+    combined = {r["vehicle"]: r for r in result.combined.to_dict(orient="records")}
     for title, rows in sheets.items():
         if title == "Parameters":
             out |= _parameter_values(rows, result)
@@ -103,8 +104,10 @@ def expected_values(sheets: dict[str, list[list]], result: ScenarioResult) -> di
                         rec = dict(zip(names, rows[r], strict=False))
                         if "phase" in names:
                             figures = phases[(rec["vehicle"], rec["cycle"], rec["phase"])]
-                        else:
+                        elif "cycle" in names:
                             figures = summary[(rec["vehicle"], rec["cycle"])]
+                        else:  # a combined-figures table: one row per vehicle
+                            figures = combined[rec["vehicle"]]
                         for j, name in enumerate(names):
                             if name in figures and name not in ("vehicle", "cycle", "phase"):
                                 want = figures[name]

@@ -188,6 +188,11 @@ def results(tmp_path_factory):
         "hill": roadload.run_scenario(hill),
         "weird": roadload.run_scenario(weird),
         "new_models": roadload.run_scenario(roadload.load_scenario(new_file)),
+        # every extension at once: idle, auxiliaries, payload, a capped hybrid with a
+        # battery, FTP-75 and HWFET (the US combinations), a user cycle
+        "van": roadload.run_scenario(
+            roadload.load_scenario(ROOT / "scenarios" / "delivery_van.yaml")
+        ),
     }
 
 
@@ -273,7 +278,7 @@ def test_profile_forces_recalculation(recalculated):
     assert wb.active["A1"].value == 2
 
 
-@pytest.mark.parametrize("key", ["paper", "hill", "weird"])
+@pytest.mark.parametrize("key", ["paper", "hill", "weird", "van"])
 def test_every_formula_recalculates_to_the_engine(written, recalculated, key):
     result, path = written[key]
     n, bad = mismatches(path, recalculated[key], result)
