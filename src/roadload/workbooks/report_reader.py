@@ -288,7 +288,8 @@ def _apply_vehicle(r: _Reader, vs: _Vehicles, index: int, raw_v: dict) -> None:
         p = e["parameter"]
         head = heads.get(p, None if p in MODEL_PARAMETERS else p)
         if head is None:  # a parameter of a model the vehicle does not use: not read
-            if r.changed(e, vs.params[vid].get(p)):
+            now = vs.params[vid].get(p)
+            if r.changed(e, now) and now[0] == "value":  # a number typed there: said
                 _unused(r, e, chosen)
             continue
         where = r.now.get(e["name"], (0, 0, None))[2]
