@@ -57,8 +57,7 @@ def read_scenario(path: str | Path) -> Scenario:
 
 def peek_id(path: str | Path) -> str | None:
     """The scenario id a roadload workbook gives, read cheaply (None: not known)."""
-    import yaml
-
+    from ..yamlio import load_yaml_text
     from .cells import Cells
 
     try:
@@ -70,7 +69,7 @@ def peek_id(path: str | Path) -> str | None:
         # both kinds hold the id in a cell named scenario_id (an input: it may be edited)
         sid, where = Cells(wb, Path(path)).value_of("scenario_id")
         if where is None and kind == KIND_REPORT:
-            raw = yaml.safe_load(texts.get("scenario", ""))
+            raw = load_yaml_text(texts.get("scenario", ""), path)
             sid = raw.get("scenario") if isinstance(raw, dict) else None
         if isinstance(sid, str):
             sid = sid.strip()

@@ -120,6 +120,11 @@ class _Reader:
                 "defined name; undo the change, or write the workbook again with report",
             )
 
+    def where(self, e: dict) -> str | None:
+        """``Sheet!A1 (name)`` of entry ``e``'s cell (None: it was not found)."""
+        found = self.now.get(e["name"])
+        return found[2] if found else None
+
     def parent_of(self, e: dict) -> str | None:
         """The defined name of the parent's cell for the input of entry ``e`` (or None): the
         source records it for every cell of a variant, inherited or its own (which
@@ -133,8 +138,9 @@ class _Reader:
         if found is None:
             return None
         kind, value, where = found
-        value = switch_value(e.get("parameter"), value)
-        kind = NUMBER if isinstance(value, float) and kind != NUMBER else kind
+        if kind != NUMBER:  # a TRUE/FALSE switch reads as 1/0
+            value = switch_value(e.get("parameter"), value)
+            kind = kind_of(value)
         if kind == NUMBER:
             # a cell as written holds 16 digits (15 once re-saved): the record keeps them all
             if e["kind"] == "value" and _same(float(value), float(e["value"])):
@@ -278,7 +284,7 @@ def _apply_vehicle(r: _Reader, vs: _Vehicles, index: int, raw_v: dict) -> None:
     heads = field_heads({a: m for a, m in models.items() if m is not None})
     changed_heads = set()
     for aspect, e in model_entries.items():
-        r.locations[f"{base}.{aspect}"] = r.now.get(e["name"], (0, 0, None))[2]
+        r.locations[f"{base}.{aspect}"] = r.where(e)
         now = vs.models[vid].get(aspect)
         if now is not None and (
             now[0] != e["kind"] or (now[0] == "value" and now[1] != e["value"])
@@ -292,7 +298,7 @@ def _apply_vehicle(r: _Reader, vs: _Vehicles, index: int, raw_v: dict) -> None:
             if r.changed(e, now) and now[0] == "value":  # a number typed there: said
                 _unused(r, e, chosen)
             continue
-        where = r.now.get(e["name"], (0, 0, None))[2]
+        where = r.where(e)
         path = f"{base}.{p}" if head == p else f"{base}.{head}.{_field_name(head, p)}"
         r.locations[path] = where
         if r.changed(e, vs.params[vid].get(p)):
@@ -414,7 +420,7 @@ def _apply_constants_and_references(r: _Reader) -> None:
         if e["role"] not in ("constant", "reference"):
             continue
         now = r.state(e)
-        where = r.now.get(e["name"], (0, 0, None))[2]
+        where = r.where(e)
         if e["role"] == "constant":
             key = e["parameter"]
             path, holder = f"constants.{key}", r.raw.get("constants") or {}
