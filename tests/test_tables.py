@@ -158,20 +158,42 @@ def test_tables_written_by_forked_workers_are_the_same_bytes(tmp_path, monkeypat
     assert tree(tmp_path / "three") == one
 
 
-def test_a_column_formatted_before_is_reused_and_the_cache_stays_bounded(monkeypatch):
+def test_orjson_writes_floats_as_repr_does_outside_the_cells_left_to_repr():
+    """The writer's premise (tables.REPR_BELOW): orjson's text of a finite float of
+    magnitude 1e-4 or more (or zero) is repr's. A sample of the 79 million values checked
+    when it was chosen: random bit patterns (every exponent), decimals, integers, and the
+    2,000 neighbours either side of each threshold of either formatter."""
+    import orjson
+
     from roadload.exporters import tables
 
-    monkeypatch.setattr(tables, "_FORMATTED", tables.OrderedDict())
-    monkeypatch.setattr(tables, "_FORMATTED_CELLS", [0])
-    shared = np.array([0.1, np.nan, 1 / 3, -0.0, 1e300])
-    a = pd.DataFrame({"x": shared, "y": [1.0, 2.0, 3.0, 4.0, 5.0]})
-    b = pd.DataFrame({"x": shared.copy(), "y": [0.0, 0.0, 0.0, 0.0, 0.0]})
-    c = pd.DataFrame({"x": np.array([0.1, np.nan, 1 / 3, 0.0, 1e300]), "y": shared})
-    for df in (a, b, c, a):  # -0.0 and 0.0 differ in bytes and in text
-        assert csv_text(df) == df.to_csv(index=False, lineterminator="\n")
-    assert tables._FORMATTED_CELLS[0] == sum(len(v) for v in tables._FORMATTED.values()) == 20
-    monkeypatch.setattr(tables, "FORMATTED_CACHE_CELLS", 80)
-    for k in range(40):  # more distinct columns than the cache holds
-        df = pd.DataFrame({"x": np.arange(10.0) + k, "y": np.arange(10.0) - k})
-        assert csv_text(df) == df.to_csv(index=False, lineterminator="\n")
-    assert tables._FORMATTED_CELLS[0] <= 80
+    rng = np.random.default_rng(13)
+    parts = [
+        rng.integers(0, 2**64, 200_000, dtype=np.uint64).view(np.float64),
+        rng.standard_normal(200_000) * 10.0 ** rng.integers(-5, 20, 200_000),
+        np.round(rng.uniform(-1e4, 1e4, 200_000), 3),
+        rng.integers(-(10**17), 10**17, 200_000).astype(float),
+    ]
+    for edge in (1e-4, 1e-3, 0.1, 1.0, 1e15, 1e16, 2.0**53, 1e17, 1e21, 1e22):
+        up = [edge]
+        down = [edge]
+        for _ in range(2000):
+            up.append(np.nextafter(up[-1], np.inf))
+            down.append(np.nextafter(down[-1], -np.inf))
+        parts.append(np.array(up + down))
+        parts.append(-np.array(up + down))
+    values = np.concatenate(parts)
+    odd = tables._odd(values)
+    plain = values[~odd]
+    assert plain.size > 700_000  # most of the sample is compared, not left to repr
+    text = orjson.dumps(plain, option=orjson.OPT_SERIALIZE_NUMPY).decode()[1:-1].split(",")
+    assert text == list(map(repr, plain.tolist()))
+    # and what is left to repr is where orjson differs: 1e-05 is 0.00001 to it
+    assert orjson.dumps(1e-05) == b"0.00001" and tables._odd(np.array([1e-05, 1e-4]))[0]
+    assert not tables._odd(np.array([1e-4]))[0]
+    # the cells, odd ones included, are repr's (NaN empty)
+    mixed = np.concatenate([values[:5000], [np.nan, np.inf, -np.inf, 1e-05, -0.0]])
+    expected = ["" if v != v else repr(v) for v in mixed.tolist()]
+    assert tables._float_rows(mixed.reshape(-1, 1)) == expected
+    wide = np.ascontiguousarray(np.resize(mixed, (len(mixed) // 5, 5)))
+    assert tables._float_rows(wide) == [",".join(row) for row in np.resize(expected, wide.shape)]

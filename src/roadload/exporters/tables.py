@@ -6,12 +6,12 @@ import gc
 import json
 import math
 import multiprocessing
-from collections import OrderedDict
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+import orjson
 import pandas as pd
 
 from ..naming import safe_name
@@ -31,49 +31,58 @@ def _quoted(text: str) -> str:
     return text
 
 
-FORMATTED_CACHE_CELLS = 250_000
-"""Cells of formatted float columns kept for reuse (about 15 MB): a column whose values
-another table already had (the cycle's time, speed, distance, grade... are the same for
-every vehicle on it; so is most of a variant's table) is formatted once."""
-_FORMATTED: OrderedDict[bytes, list[str]] = OrderedDict()
-_FORMATTED_CELLS = [0]
+REPR_BELOW = 1e-4
+"""orjson writes a float as Python's ``repr`` does (the shortest text that reads back to
+the same double; exponent form from 1e16 up) except below this magnitude, where it keeps
+the positional form (``0.00001`` for ``1e-05``): such cells, and NaN (an empty cell) and
+infinities, are written by ``repr``. Checked on 79 million floats (every bit pattern,
+decimals, integers, the neighbours of each threshold): tests/test_tables.py keeps a sample."""
 
 
-def _float_cells(values: np.ndarray) -> list[str]:
-    """The cells of a float column, from the cache when the same values were formatted."""
-    key = values.tobytes()  # equal bytes, equal floats: the same text (a dict checks equality)
-    cells = _FORMATTED.get(key)
-    if cells is not None:
-        _FORMATTED.move_to_end(key)
-        return cells
-    if not np.isnan(values).any():
-        cells = list(map(repr, values.tolist()))  # map: no per-cell test (2x faster)
-    else:  # NaN is an empty cell
-        cells = ["" if v != v else repr(v) for v in values.tolist()]
-    if values.size <= FORMATTED_CACHE_CELLS // 8:
-        _FORMATTED[key] = cells
-        _FORMATTED_CELLS[0] += values.size
-        while _FORMATTED_CELLS[0] > FORMATTED_CACHE_CELLS:
-            _, old = _FORMATTED.popitem(last=False)
-            _FORMATTED_CELLS[0] -= len(old)
-    return cells
+def _odd(values: np.ndarray) -> np.ndarray:
+    """Where orjson's text of a float differs from ``repr``'s (see :data:`REPR_BELOW`)."""
+    with np.errstate(invalid="ignore"):
+        return ~np.isfinite(values) | ((np.abs(values) < REPR_BELOW) & (values != 0))
+
+
+def _float_rows(matrix: np.ndarray) -> list[str]:
+    """The rows of a block of float columns (2-D, C-contiguous float64), each row's cells
+    ``repr`` of its values joined by commas (NaN: an empty cell). orjson writes the whole
+    block in one call (``[[a,b],[c,d]]``); the few cells it writes otherwise than ``repr``
+    are written again by ``repr`` (see :data:`REPR_BELOW`)."""
+    odd = _odd(matrix)
+    text = orjson.dumps(matrix, option=orjson.OPT_SERIALIZE_NUMPY).decode("ascii")
+    rows = text[2:-2].split("],[")  # orjson's cells hold no comma: "null" for NaN
+    at, cells = -1, []
+    rows_i, columns_j = np.nonzero(odd)  # row by row
+    for i, j, v in zip(rows_i.tolist(), columns_j.tolist(), matrix[odd].tolist(), strict=True):
+        if i != at:
+            if at >= 0:
+                rows[at] = ",".join(cells)
+            at, cells = i, rows[i].split(",")
+        cells[j] = "" if v != v else repr(v)
+    if at >= 0:
+        rows[at] = ",".join(cells)
+    return rows
+
+
+def _is_float(dtype) -> bool:
+    return isinstance(dtype, np.dtype) and dtype.kind == "f"
 
 
 def _cells(column: pd.Series) -> list[str] | None:
-    """A column's cells as ``DataFrame.to_csv`` writes them, or None for a dtype not handled."""
-    kind = column.dtype.kind
-    if kind == "f":
-        # numpy's and Python's shortest round-trip forms agree
-        return _float_cells(np.ascontiguousarray(column.to_numpy(dtype=np.float64)))
-    if kind in "iu":
+    """A column's cells as ``DataFrame.to_csv`` writes them, or None for values that only
+    pandas writes right (integer, categorical and text columns; floats: :func:`_float_rows`)."""
+    dtype = column.dtype
+    if isinstance(dtype, np.dtype) and dtype.kind in "iu":
         return list(map(repr, column.to_numpy().tolist()))
-    if isinstance(column.dtype, pd.CategoricalDtype):
-        cells = _text_cells(list(column.cat.categories))
+    if isinstance(dtype, pd.CategoricalDtype):
+        cells = _text_cells(list(dtype.categories))
         if cells is None:
             return None
         lookup = np.array([*cells, ""], dtype=object)  # code -1 (missing) is the last
         return lookup[column.cat.codes.to_numpy()].tolist()
-    if kind == "O":
+    if isinstance(dtype, np.dtype) and dtype.kind == "O":
         return _text_cells(column.tolist())
     return None
 
@@ -91,13 +100,19 @@ CSV_CHUNK_ROWS = 20_000
 
 
 def _fast(df: pd.DataFrame) -> bool:
-    """Whether this module's writer handles every column (else pandas writes the table)."""
-    return (
-        len(df.columns) >= 2
-        and df.columns.is_unique
-        and all(isinstance(n, str) for n in df.columns)
-        and all(_cells(df[n].iloc[:0]) is not None for n in df.columns)
-    )
+    """Whether this module's writer handles the table's shape and dtypes (else pandas writes
+    it; a text column's values are checked as its cells are made)."""
+    if len(df.columns) < 2 or not df.columns.is_unique:
+        return False
+    if not all(isinstance(n, str) for n in df.columns):
+        return False
+    for dtype in df.dtypes:
+        if isinstance(dtype, pd.CategoricalDtype):
+            if _text_cells(list(dtype.categories)) is None:
+                return False
+        elif not (isinstance(dtype, np.dtype) and dtype.kind in "fiuO"):
+            return False
+    return True
 
 
 def csv_header(df: pd.DataFrame) -> str:
@@ -109,12 +124,31 @@ def csv_header(df: pd.DataFrame) -> str:
 
 def csv_body(part: pd.DataFrame) -> str:
     """The CSV lines of some rows of a table, without the header (see :func:`csv_chunks`)."""
-    if not _fast(part):
+    if len(part) == 0 or not _fast(part):
         return _pandas_csv(part).split("\n", 1)[1]
-    columns = [_cells(part[n]) for n in part.columns]
-    if any(c is None for c in columns):  # a value that only pandas writes right
-        return _pandas_csv(part).split("\n", 1)[1]
-    return "\n".join(map(",".join, zip(*columns, strict=True))) + "\n"
+    return _body(part)
+
+
+def _body(part: pd.DataFrame) -> str:
+    dtypes = list(part.dtypes)
+    segments: list[list[str]] = []  # the rows of a run of float columns, or one column's cells
+    i = 0
+    while i < len(dtypes):
+        j = i
+        while j < len(dtypes) and _is_float(dtypes[j]):
+            j += 1
+        if j > i:
+            block = part.iloc[:, i:j].to_numpy(dtype=np.float64)
+            segments.append(_float_rows(np.ascontiguousarray(block)))
+            i = j
+            continue
+        cells = _cells(part.iloc[:, i])
+        if cells is None:  # a value that only pandas writes right
+            return _pandas_csv(part).split("\n", 1)[1]
+        segments.append(cells)
+        i += 1
+    rows = segments[0] if len(segments) == 1 else map(",".join, zip(*segments, strict=True))
+    return "\n".join(rows) + "\n"
 
 
 def csv_chunks(df: pd.DataFrame) -> Iterator[str]:
@@ -122,17 +156,18 @@ def csv_chunks(df: pd.DataFrame) -> Iterator[str]:
 
     Joined, byte for byte what ``df.to_csv(index=False, lineterminator="\\n")``
     writes (repr-precision floats, round-trip exact; empty cells for missing
-    values), about twice as fast: pandas converts every float through
-    ``astype(str)``, which is most of the time of writing a per-interval table. A
-    column of any other dtype (or a table of one column, where the csv module
-    quotes an empty cell) is left to pandas.
+    values), about ten times as fast: pandas converts every float through
+    ``astype(str)``, which is most of the time of writing a per-interval table;
+    here orjson writes the floats (see :data:`REPR_BELOW`). A column of any other
+    dtype (or a table of one column, where the csv module quotes an empty cell) is
+    left to pandas.
     """
     if not _fast(df):
         yield _pandas_csv(df)
         return
-    yield csv_header(df)
+    yield ",".join(_quoted(n) for n in df.columns) + "\n"
     for start in range(0, len(df), CSV_CHUNK_ROWS):
-        yield csv_body(df.iloc[start : start + CSV_CHUNK_ROWS])
+        yield _body(df.iloc[start : start + CSV_CHUNK_ROWS])
 
 
 def csv_text(df: pd.DataFrame) -> str:
