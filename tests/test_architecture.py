@@ -39,6 +39,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("workbooks",),
     ("reportdir", "formats"),
     ("report",),
+    ("batchplan",),
+    ("flights",),
     ("batch",),
     ("cluster",),
     ("cli",),

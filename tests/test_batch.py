@@ -110,3 +110,70 @@ def test_ctrl_c_stops_every_worker_and_leaves_no_partial_file(tmp_path):
     for folder in out.iterdir() if out.exists() else []:
         assert not list(folder.glob(".roadload-stage-*")), folder
         assert (folder / "roadload-manifest.json").is_file(), folder
+
+
+def test_one_scenario_builds_its_formats_at_once_with_the_same_bytes(tmp_path, monkeypatch):
+    """A single file at -j 2: its run, then its csv, workbook and PDF as tasks of the pool
+    (the progress names the formats still being built); the folder equals -j 1's."""
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    path = tmp_path / "one.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]"))
+    serial = list(run_batch([path], BatchOptions(out=tmp_path / "j1"), jobs=1))
+    stages = []
+    pooled = list(
+        run_batch(
+            [path],
+            BatchOptions(out=tmp_path / "j2"),
+            jobs=2,
+            on_stage=lambda i, s: stages.append(s),
+        )
+    )
+    assert [o.ok for o in serial] == [o.ok for o in pooled] == [True]
+    assert pooled[0].lines == serial[0].lines == []
+    assert pooled[0].done == serial[0].done.replace("j1", "j2")
+    assert tree(tmp_path / "j2" / "test") == tree(tmp_path / "j1" / "test")
+    assert stages[:3] == ["load", "engine", "csv, xlsx, pdf"], stages
+
+
+def _pool_workers(pid: int) -> list[int]:
+    """The pool's workers: the forkserver's children (not the forkserver, nor the resource
+    tracker, which are the command's own children)."""
+    import psutil  # with distributed, in the test extra
+
+    return [p.pid for p in psutil.Process(pid).children(recursive=True) if p.ppid() != pid]
+
+
+def test_a_worker_killed_mid_batch_loses_no_scenario(tmp_path, monkeypatch):
+    """SIGKILL to a pool worker (as the out-of-memory killer would): the pool is replaced,
+    the tasks in flight run again, and every folder equals a serial run's; no partial file."""
+    files = []
+    for k in range(4):
+        path = tmp_path / f"s{k}.yaml"
+        path.write_text(scenario_yaml(cycles="[wltc_class3b]").replace("test", f"s{k}"))
+        files.append(path)
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "roadload", *map(str, files), "-o", str(out), "-j", "2"],
+        stderr=subprocess.PIPE,
+        env=env,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not list(out.glob("*/.roadload-stage-*")):
+            time.sleep(0.05)  # a scenario's formats are being built
+        os.kill(_pool_workers(proc.pid)[0], signal.SIGKILL)
+        err = proc.communicate(timeout=300)[1].decode()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 0 and "Traceback" not in err, err
+    again = [f for f in files if f"warning: {f}: a worker process ended" in err]
+    assert again, err  # the kill hit a worker: what it held was built again
+    assert err.count("built again") == len(again), err
+    serial = run(*files, "-o", tmp_path / "j1", "-j", "1", "-q")
+    assert serial.exit_code == 0, serial.stderr
+    for f in files:
+        assert tree(out / f.stem) == tree(tmp_path / "j1" / f.stem), f

@@ -1,9 +1,9 @@
 """A batch on a Dask distributed cluster: the workers build the files, this process writes them.
 
-The split, per scenario file:
+The split, per scenario file (:class:`roadload.flights.Flights`, the same as a local pool's):
 
 * here, on the client: the file is loaded and validated, its warnings noted
-  and its folder checked (:func:`roadload.batch.admit`, as a local run does);
+  and its folder checked (:func:`roadload.batchplan.admit`, as a local run does);
   the folder is then opened and locked (:func:`roadload.report.open_report_folder`)
   for as long as the scenario is in flight, and the report context, ``stale``
   included, is computed from its manifest;
@@ -38,28 +38,16 @@ import dataclasses
 import os
 import tempfile
 import threading
-import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
-from .batch import (
-    BatchOptions,
-    Outcome,
-    Plan,
-    StageCallback,
-    admit,
-    error_lines,
-    run_batch,
-    written,
-)
+from .batch import run_batch
+from .batchplan import BatchOptions, Outcome, StageCallback, error_lines
 from .errors import RoadloadError
-from .formats import BY_NAME
+from .flights import Built, Failed, Flight, Flights, export_files
 from .inputs import sha256_of
 from .output import atomic_write_bytes
-from .report import build_files, commit_files, open_report_folder, scenario_context
-from .reportdir import ReportFolder
 from .run import run_scenario
-from .scenario import Scenario
 from .studies import sweep
 from .workbooks import read_scenario
 
@@ -107,22 +95,6 @@ def connect(address: str, timeout_s: float | None = None):
 # --------------------------------------------------------------------------
 # On a worker
 # --------------------------------------------------------------------------
-
-
-@dataclasses.dataclass(frozen=True)
-class _Failed:
-    """A scenario that failed on a worker: its lines (exceptions may not unpickle here)."""
-
-    lines: list[tuple[str, str]]
-
-
-@dataclasses.dataclass(frozen=True)
-class _Built:
-    """One format's files, by relative POSIX name, and what the client reports."""
-
-    files: dict[str, bytes]
-    runs: int
-    failures: list[str]
 
 
 _ONE_TASK = threading.Lock()
@@ -199,7 +171,7 @@ def run_task(
     sweep_chunk_values: int = SWEEP_CHUNK_VALUES,
 ):
     """Load and run the scenario file ``given`` (as the client was given it, in the client's
-    working folder ``cwd``); its result, or a _Failed. A sweep longer than
+    working folder ``cwd``); its result, or a Failed. A sweep longer than
     ``sweep_chunk_values`` is spread over the cluster in chunks of that many values."""
     token = sweep.CHUNK_MAPPER.set((_cluster_map, sweep_chunk_values))
     try:
@@ -213,27 +185,28 @@ def run_task(
             _check_inputs(scenario, given, digests)
             return run_scenario(scenario)
     except Exception as exc:
-        return _Failed(error_lines(given, exc, debug))
+        return Failed(error_lines(given, exc, debug))
     finally:
         sweep.CHUNK_MAPPER.reset(token)
 
 
 def export_task(result, fmt: str, context: dict, cwd: str, given: str, debug: bool):
-    """One format's files of a run (a _Built), or a _Failed (the run's, or this export's)."""
-    if isinstance(result, _Failed):
+    """One format's files of a run, with their bytes (a Built), or a Failed (the run's, or this
+    export's)."""
+    if isinstance(result, Failed):
         return result
     try:
-        BY_NAME[fmt].run_in_one_process()  # the cluster's workers are the parallelism
         with (
             _in_client_folder(cwd, given),
             tempfile.TemporaryDirectory(prefix="roadload-") as tmp,
         ):
-            names = build_files(result, Path(tmp), [fmt], context)[fmt]
-            files = {name: (Path(tmp) / name).read_bytes() for name in names}
+            built = export_files(result, fmt, context, Path(tmp), debug, given)
+            if isinstance(built, Failed):
+                return built
+            data = [(Path(tmp) / name).read_bytes() for name in built.names]
     except Exception as exc:
-        return _Failed(error_lines(given, exc, debug))
-    failures = [str(f) for f in result.failed_studies]
-    return _Built(files, len(result.tables), failures)
+        return Failed(error_lines(given, exc, debug))
+    return dataclasses.replace(built, data=data)
 
 
 # --------------------------------------------------------------------------
@@ -241,31 +214,13 @@ def export_task(result, fmt: str, context: dict, cwd: str, given: str, debug: bo
 # --------------------------------------------------------------------------
 
 
-@dataclasses.dataclass
-class _InFlight:
-    """A scenario whose files are being built: its locked folder and its tasks."""
+class ClusterFlights(Flights):
+    """:class:`~roadload.flights.Flights` on a Dask cluster: the run and the formats are the
+    cluster's tasks (each format's task depends on the run's), the files come back as bytes."""
 
-    outcome: Outcome
-    scenario: Scenario
-    folder: ReportFolder
-    context: dict
-    exits: contextlib.ExitStack
-    run: object
-    exports: list
-    start: float
-
-    def ready(self) -> bool:
-        return all(f.done() for f in self.exports)
-
-
-class _ClusterBatch:
     def __init__(self, client, paths, options: BatchOptions, on_stage, on_done):
+        super().__init__(paths, options, on_stage, on_done)
         self.client = client
-        self.options = options
-        self.plan = Plan(list(paths))
-        self.stage = on_stage or (lambda _i, _s: None)
-        self.done = on_done or (lambda _o: None)
-        self.flying: dict[int, _InFlight] = {}
 
     def limit(self) -> int:
         try:
@@ -280,86 +235,20 @@ class _ClusterBatch:
             f"{len(self.flying)} scenario(s) in flight not written"
         )
 
-    def run(self) -> Iterator[Outcome]:
-        try:
-            while True:
-                self._start_what_may()
-                yield from self.plan.ready()
-                if not self.flying:
-                    if self.plan.waiting:
-                        continue
-                    break
-                self._wait()
-                for i in [i for i, f in self.flying.items() if f.ready()]:
-                    self._finish(self.flying.pop(i))
-            yield from self.plan.ready()
-        finally:  # the last opened first: the first may have created the output root
-            for flight in reversed(list(self.flying.values())):
-                self.client.cancel([flight.run, *flight.exports])
-                flight.exits.close()
-
-    def _start_what_may(self) -> None:
-        room = self.limit() - len(self.flying)
-        if room <= 0:
-            return
-        for i in self.plan.take():
-            if i < 0:
-                self.done(self.plan.outcomes[-1 - i])
-                continue
-            flight = self._start(i)
-            if flight is None:
-                continue
-            self.flying[i] = flight
-            room -= 1
-            if room <= 0:
-                return
-
-    def _start(self, i: int) -> _InFlight | None:
-        """Admit file ``i`` here and submit its tasks; None when it is already an outcome."""
-        outcome = Outcome(i, self.plan.paths[i])
-        start = time.perf_counter()
-        self.stage(i, "load")
-        exits = contextlib.ExitStack()
-        try:
-            opened = self._open(outcome, exits)
-        except Exception as exc:
-            outcome.lines += error_lines(outcome.path, exc, self.options.debug)
-            opened = None
-        if opened is None:
-            exits.close()
-            self._end(outcome, start)
-            return None
-        scenario, folder, context = opened
-        self.stage(i, "engine")
-        given, debug, cwd = str(outcome.path), self.options.debug, os.getcwd()
-        digests = [item["sha256"] for item in context["inputs"]]
-        run = self.client.submit(
+    def submit(self, flight: Flight) -> None:
+        given, debug, cwd = str(flight.outcome.path), self.options.debug, os.getcwd()
+        digests = [item["sha256"] for item in flight.context["inputs"]]
+        flight.run = self.client.submit(
             run_task, cwd, given, digests, debug, SWEEP_CHUNK_VALUES, pure=False
         )
-        exports = [
-            self.client.submit(export_task, run, fmt, context, cwd, given, debug, pure=False)
+        flight.exports = [
+            self.client.submit(
+                export_task, flight.run, fmt, flight.context, cwd, given, debug, pure=False
+            )
             for fmt in self.options.formats
         ]
-        return _InFlight(outcome, scenario, folder, context, exits, run, exports, start)
 
-    def _open(self, outcome: Outcome, exits: contextlib.ExitStack):
-        """Admit the file and lock its folder (held by ``exits``): (scenario, folder, context
-        with ``stale``), or None when ``--strict`` refuses it. Raises for bad input."""
-        scenario = admit(outcome, self.options)
-        if scenario is None:
-            return None
-        context = scenario_context(scenario)
-        folder = exits.enter_context(open_report_folder(scenario, self.options.out))
-        formats = self.options.formats
-        context["stale"] = folder.stale(formats, context["inputs"], context["version"])
-        return scenario, folder, context
-
-    def _end(self, outcome: Outcome, start: float) -> None:
-        outcome.seconds = time.perf_counter() - start
-        self.plan.record(outcome)
-        self.done(outcome)
-
-    def _wait(self) -> None:
+    def wait(self) -> None:
         from distributed import wait
 
         futures = [f for flight in self.flying.values() for f in flight.exports if not f.done()]
@@ -373,43 +262,17 @@ class _ClusterBatch:
         except OSError as exc:
             raise self._lost(exc) from None
 
-    def _finish(self, flight: _InFlight) -> None:
-        """Stage and commit a scenario whose files are all back; close its folder."""
-        outcome = flight.outcome
-        try:
-            with flight.exits:
-                built = self._gather(flight)
-                if isinstance(built, _Failed):
-                    outcome.lines += built.lines
-                else:
-                    self._commit(flight, built)
-        except Exception as exc:
-            outcome.lines += error_lines(outcome.path, exc, self.options.debug)
-        self._end(outcome, flight.start)
+    def task_error(self, flight: Flight, fmt: str, exc: BaseException) -> Exception:
+        return ClusterError(
+            f"{flight.outcome.path}: the cluster did not build its {fmt} files "
+            f"({type(exc).__name__}: {exc}); not written"
+        )
 
-    def _gather(self, flight: _InFlight) -> dict[str, _Built] | _Failed:
-        """The files by format, or the first failure in the formats' order."""
-        built = {}
-        for fmt, future in zip(self.options.formats, flight.exports, strict=True):
-            try:
-                item = future.result()
-            except Exception as exc:  # a task the cluster gave up on (workers died, ...)
-                raise ClusterError(
-                    f"{flight.outcome.path}: the cluster did not build its {fmt} files "
-                    f"({type(exc).__name__}: {exc}); not written"
-                ) from None
-            if isinstance(item, _Failed):
-                return item
-            built[fmt] = item
-        return built
+    def place(self, flight: Flight, stage: Path, fmt: str, built: Built) -> list[str]:
+        return stage_files(stage, dict(zip(built.names, built.data, strict=True)))
 
-    def _commit(self, flight: _InFlight, built: dict[str, _Built]) -> None:
-        formats = self.options.formats
-        with flight.folder.stage() as stage:
-            produced = {fmt: stage_files(stage, b.files) for fmt, b in built.items()}
-            commit_files(flight.folder, stage, produced, flight.context, formats)
-        first = built[formats[0]]
-        written(flight.outcome, flight.scenario, first.runs, flight.folder.target, first.failures)
+    def cancel(self, flight: Flight) -> None:
+        self.client.cancel([flight.run, *flight.exports])
 
 
 def stage_files(stage: Path, files: dict[str, bytes]) -> list[str]:
@@ -440,7 +303,7 @@ def run_on_cluster(
         import_distributed()
         return run_batch(paths, options, 1, on_stage, on_done)
     client = connect(address)
-    return _closing(client, _ClusterBatch(client, paths, options, on_stage, on_done).run())
+    return _closing(client, ClusterFlights(client, paths, options, on_stage, on_done).run())
 
 
 def _closing(client, outcomes: Iterator[Outcome]) -> Iterator[Outcome]:

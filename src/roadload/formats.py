@@ -30,6 +30,9 @@ class OutputFormat:
     single_process: str | None = None
     """The exporter's function that stops it from starting processes of its own
     (inside a pool's worker or a cluster's task, which are the parallelism)."""
+    cost: float = 1.0
+    """CPU time relative to the others (on the shipped scenarios: csv 0.02-0.14 s,
+    xlsx 1-7 s, PDF 4-11 s): a process pool starts a scenario's costliest format first."""
 
     def _function(self, name: str) -> Callable:
         return getattr(importlib.import_module(self.module), name)
@@ -53,6 +56,7 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
         "roadload.exporters.tables",
         "write_tables",
         single_process="single_process",
+        cost=0.02,
     ),
     OutputFormat(
         "xlsx",
@@ -61,6 +65,7 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
         "write_workbook",
         check="check_limits",
         heavy=True,
+        cost=0.5,
     ),
     OutputFormat(
         "pdf",

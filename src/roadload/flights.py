@@ -1,0 +1,441 @@
+"""A batch as tasks: each file admitted, its folder locked and its files committed here; its run
+and each of its formats built by a task elsewhere (a local process pool here; a Dask cluster
+in :mod:`roadload.cluster`)."""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import shutil
+import signal
+import tempfile
+import time
+from collections.abc import Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .batchplan import BatchOptions, Outcome, Plan, admit, error_lines, written
+from .errors import RoadloadError
+from .formats import BY_NAME
+from .report import build_files, commit_files, open_report_folder, scenario_context
+from .reportdir import STAGE_PREFIX, ReportFolder
+from .run import run_scenario
+from .scenario import Scenario
+from .workbooks import read_scenario
+
+
+@dataclass(frozen=True)
+class Failed:
+    """A scenario that failed in a task: its lines (an exception may not unpickle here)."""
+
+    lines: list[tuple[str, str]]
+
+
+@dataclass(frozen=True)
+class Built:
+    """One format's files, by relative POSIX name: their bytes (``data``, from a cluster's
+    worker) or, with ``data`` None, written into the folder the task was given."""
+
+    names: list[str]
+    data: list[bytes] | None
+    runs: int
+    failures: list[str]
+
+
+@dataclass
+class Flight:
+    """A scenario whose files are being built: its locked folder and its tasks."""
+
+    outcome: Outcome
+    scenario: Scenario
+    folder: ReportFolder
+    context: dict
+    exits: contextlib.ExitStack
+    start: float
+    run: object = None
+    """The run's task (a future)."""
+    exports: list = field(default_factory=list)
+    """One task (a future) per format, in the formats' order, once submitted."""
+    failed: Failed | None = None
+    """The run's failure, where it is known here (no export is then submitted)."""
+    attempts: int = 0
+    """Times its tasks were lost and submitted again (a worker died)."""
+
+    def ready(self) -> bool:
+        if self.failed is not None:
+            return True
+        return bool(self.exports) and all(f.done() for f in self.exports)
+
+
+class Flights:
+    """A batch whose scenarios' runs and formats are tasks of an executor.
+
+    Each file is admitted here (read, validated, its warnings noted, its folder
+    checked), its folder opened and locked for as long as it is in flight, and
+    its report context computed from the folder's manifest; a task runs the
+    scenario and a task per format builds that format's files; the files are
+    committed here (:func:`roadload.report.commit_files`): the same manifest,
+    lock and journal as :func:`roadload.report.write_report`, so the folder is
+    the same, byte for byte under ``SOURCE_DATE_EPOCH``. The executor is a local
+    process pool (:class:`LocalFlights`) or a Dask cluster
+    (:class:`roadload.cluster.ClusterFlights`).
+    """
+
+    def __init__(self, paths, options: BatchOptions, on_stage, on_done):
+        self.options = options
+        self.plan = Plan(list(paths))
+        self.stage = on_stage or (lambda _i, _s: None)
+        self.done = on_done or (lambda _o: None)
+        self.flying: dict[int, Flight] = {}
+
+    # -- what an executor gives ----------------------------------------------
+
+    def limit(self) -> int:
+        """Scenarios in flight at most (each holds its folder's lock here)."""
+        raise NotImplementedError
+
+    def submit(self, flight: Flight) -> None:
+        """Submit the scenario's run (and, where the executor chains tasks, its exports)."""
+        raise NotImplementedError
+
+    def wait(self) -> None:
+        """Wait a little for a task to finish."""
+        raise NotImplementedError
+
+    def place(self, flight: Flight, stage: Path, fmt: str, built: Built) -> list[str]:
+        """Put a format's files into the staging folder; their names."""
+        raise NotImplementedError
+
+    def cancel(self, flight: Flight) -> None:
+        """Cancel the scenario's tasks (the batch is stopping)."""
+
+    def task_error(self, flight: Flight, fmt: str, exc: BaseException) -> Exception:
+        """The error of a format's task that raised rather than returning (a lost worker)."""
+        return RoadloadError(
+            f"{flight.outcome.path}: its {fmt} files were not built ({type(exc).__name__}: "
+            f"{exc}); not written"
+        )
+
+    # -- the batch -------------------------------------------------------------
+
+    def run(self) -> Iterator[Outcome]:
+        try:
+            while True:
+                self._start_what_may()
+                yield from self.plan.ready()
+                if not self.flying:
+                    if self.plan.waiting:
+                        continue
+                    break
+                self.wait()
+                for i in [i for i, f in self.flying.items() if f.ready()]:
+                    self._finish(self.flying.pop(i))
+            yield from self.plan.ready()
+        finally:
+            self.stop()
+
+    def stop(self) -> None:
+        """Close what is still in flight: the last opened first (the first may have created
+        the output root)."""
+        for flight in reversed(list(self.flying.values())):
+            self.cancel(flight)
+            flight.exits.close()
+
+    def _start_what_may(self) -> None:
+        room = self.limit() - len(self.flying)
+        if room <= 0:
+            return
+        for i in self.plan.take():
+            if i < 0:
+                self.done(self.plan.outcomes[-1 - i])
+                continue
+            flight = self._start(i)
+            if flight is None:
+                continue
+            self.flying[i] = flight
+            room -= 1
+            if room <= 0:
+                return
+
+    def _start(self, i: int) -> Flight | None:
+        """Admit file ``i`` here and submit its tasks; None when it is already an outcome."""
+        outcome = Outcome(i, self.plan.paths[i])
+        start = time.perf_counter()
+        self.stage(i, "load")
+        exits = contextlib.ExitStack()
+        try:
+            opened = self._open(outcome, exits)
+        except Exception as exc:
+            outcome.lines += error_lines(outcome.path, exc, self.options.debug)
+            opened = None
+        if opened is None:
+            exits.close()
+            self._end(outcome, start)
+            return None
+        flight = Flight(outcome, *opened, exits, start)
+        self.stage(i, "engine")
+        self.submit(flight)
+        return flight
+
+    def _open(self, outcome: Outcome, exits: contextlib.ExitStack):
+        """Admit the file and lock its folder (held by ``exits``): (scenario, folder, context
+        with ``stale``), or None when ``--strict`` refuses it. Raises for bad input."""
+        scenario = admit(outcome, self.options)
+        if scenario is None:
+            return None
+        context = scenario_context(scenario)
+        folder = exits.enter_context(open_report_folder(scenario, self.options.out))
+        formats = self.options.formats
+        context["stale"] = folder.stale(formats, context["inputs"], context["version"])
+        return scenario, folder, context
+
+    def _end(self, outcome: Outcome, start: float) -> None:
+        outcome.seconds = time.perf_counter() - start
+        self.plan.record(outcome)
+        self.done(outcome)
+
+    def _finish(self, flight: Flight) -> None:
+        """Stage and commit a scenario whose files are all back; close its folder."""
+        outcome = flight.outcome
+        try:
+            with flight.exits:
+                built = self._gather(flight)
+                if isinstance(built, Failed):
+                    outcome.lines += built.lines
+                else:
+                    self._commit(flight, built)
+        except Exception as exc:
+            outcome.lines += error_lines(outcome.path, exc, self.options.debug)
+        self._end(outcome, flight.start)
+
+    def _gather(self, flight: Flight) -> dict[str, Built] | Failed:
+        """The files by format, or the first failure in the formats' order."""
+        if flight.failed is not None:
+            return flight.failed
+        built = {}
+        for fmt, future in zip(self.options.formats, flight.exports, strict=True):
+            try:
+                item = future.result()
+            except Exception as exc:  # a task the executor gave up on (workers died, ...)
+                raise self.task_error(flight, fmt, exc) from None
+            if isinstance(item, Failed):
+                return item
+            built[fmt] = item
+        return built
+
+    def _commit(self, flight: Flight, built: dict[str, Built]) -> None:
+        formats = self.options.formats
+        with flight.folder.stage() as stage:
+            produced = {fmt: self.place(flight, stage, fmt, b) for fmt, b in built.items()}
+            commit_files(flight.folder, stage, produced, flight.context, formats)
+        first = built[formats[0]]
+        written(flight.outcome, flight.scenario, first.runs, flight.folder.target, first.failures)
+
+
+def export_files(result, fmt: str, context: dict, dest: Path, debug: bool, label: str):
+    """One format's files of a run built into ``dest`` (a :class:`Built` naming them, without
+    their bytes), or a :class:`Failed` (the run's, or this export's)."""
+    if isinstance(result, Failed):
+        return result
+    try:
+        BY_NAME[fmt].run_in_one_process()  # the pool's (or cluster's) workers are the parallelism
+        names = build_files(result, dest, [fmt], context)[fmt]
+    except Exception as exc:
+        return Failed(error_lines(label, exc, debug))
+    return Built(names, None, len(result.tables), [str(f) for f in result.failed_studies])
+
+
+# -- on one machine: a process pool ------------------------------------------
+
+
+ENVIRONMENT = ("SOURCE_DATE_EPOCH",)
+"""Variables roadload reads, passed to each task: a pool's processes start from a server
+process whose environment is the one of its first use, not the caller's of now."""
+
+
+def _environment() -> dict[str, str | None]:
+    return {name: os.environ.get(name) for name in ENVIRONMENT}
+
+
+_BUSY = False
+
+
+def _on_sigint(_signum, _frame):
+    # Ctrl-C reaches the workers too (the terminal's process group): a task stops with a
+    # KeyboardInterrupt; between tasks a worker ignores it and lets the parent, which has
+    # it too, shut the pool down
+    if _BUSY:
+        raise KeyboardInterrupt
+
+
+def _worker_init() -> None:
+    signal.signal(signal.SIGINT, _on_sigint)
+
+
+@contextlib.contextmanager
+def _task(environment: dict[str, str | None]) -> Iterator[None]:
+    """A pool task's body: roadload's variables as the caller's, Ctrl-C stopping it."""
+    global _BUSY
+    for name, value in environment.items():
+        if value is None:
+            os.environ.pop(name, None)
+        else:
+            os.environ[name] = value
+    _BUSY = True
+    try:
+        yield
+    finally:
+        _BUSY = False
+
+
+def _run_task(path: str, environment: dict, debug: bool):
+    """A pool's task: the scenario file run (its result, or a Failed)."""
+    with _task(environment):
+        try:
+            return run_scenario(read_scenario(path))
+        except Exception as exc:
+            return Failed(error_lines(path, exc, debug))
+
+
+def _export_task(result, fmt: str, context: dict, dest: str, environment: dict, debug, label):
+    """A pool's task: one format's files built into ``dest``, a folder of their own inside
+    the scenario's staging folder (formats built at once must not mix their files)."""
+    with _task(environment):
+        return export_files(result, fmt, context, Path(dest), debug, label)
+
+
+def _broken(future) -> bool:
+    """Whether a task was lost because its pool broke (a worker process died): it ended with
+    BrokenProcessPool, or was cancelled when the broken pool was shut down."""
+    if not future.done():
+        return False
+    return future.cancelled() or isinstance(future.exception(), BrokenProcessPool)
+
+
+class LocalFlights(Flights):
+    """:class:`Flights` in a pool of worker processes on this machine: a scenario's run is a
+    task, then each of its formats is a task (the workbook and the PDF of one scenario are
+    built at once, and the pool's last seconds are not one large PDF's alone)."""
+
+    PER_WORKER = 2
+    """Scenarios in flight per worker (more than one: a worker never waits for work)."""
+
+    def __init__(self, paths, options, jobs: int, on_stage, on_done):
+        super().__init__(paths, options, on_stage, on_done)
+        self.jobs = jobs
+        method = (
+            "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+        )
+        ctx = self.context = multiprocessing.get_context(method)
+        if method == "forkserver":
+            # the exporters' imports (matplotlib, WeasyPrint: about a second) paid once, in the
+            # server, rather than in every worker it forks
+            preload = ["roadload.flights"]
+            preload += [BY_NAME[f].module for f in options.formats if BY_NAME[f].heavy]
+            ctx.set_forkserver_preload(preload)
+        self.pool = self._new_pool()
+        self.environment = _environment()
+        self.builds: dict[int, Path] = {}  # a flight's folder of per-format folders
+        self.shown: dict[int, list[str]] = {}
+
+    def limit(self) -> int:
+        return self.PER_WORKER * self.jobs
+
+    def _new_pool(self) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(
+            max_workers=self.jobs, mp_context=self.context, initializer=_worker_init
+        )
+
+    def submit(self, flight: Flight) -> None:
+        args = (str(flight.outcome.path), self.environment, self.options.debug)
+        flight.run = self.pool.submit(_run_task, *args)
+        flight.exports = []
+
+    def wait(self) -> None:
+        running = [f.run for f in self.flying.values() if not f.exports and f.failed is None]
+        futures = running + [e for f in self.flying.values() for e in f.exports if not e.done()]
+        if futures:
+            wait(futures, timeout=0.2, return_when=FIRST_COMPLETED)
+        if any(_broken(f) for f in futures):
+            self._restart()
+            return
+        for i, flight in self.flying.items():
+            if flight.run.done() and not flight.exports and flight.failed is None:
+                self._export(i, flight)
+            self._show_formats(i, flight)
+
+    def _restart(self) -> None:
+        """A worker died (killed, or out of memory) and the pool with it: a new pool, and
+        the tasks in flight run again there, once; a scenario in flight at a second death
+        is reported by name, not written."""
+        self.pool.shutdown(wait=True, cancel_futures=True)
+        self.pool = self._new_pool()
+        for i, flight in self.flying.items():
+            tasks = [flight.run, *flight.exports]
+            if flight.failed is not None or not any(_broken(t) for t in tasks):
+                continue  # done before the death, or not started: nothing lost
+            flight.attempts += 1
+            lost = (
+                f"{flight.outcome.path}: a worker process ended while this scenario was being "
+                "built (killed, or out of memory?)"
+            )
+            if flight.attempts > self.RETRIES:
+                times = f"{flight.attempts} times"
+                flight.failed = Failed([("err", f"error: {lost}, {times}; not written")])
+                continue
+            flight.outcome.lines.append(("err", f"warning: {lost}; built again"))
+            if _broken(flight.run):
+                self.submit(flight)
+            else:
+                self._export(i, flight)
+
+    RETRIES = 1
+    """Runs again of a scenario whose worker died before it was built."""
+
+    def _show_formats(self, i: int, flight: Flight) -> None:
+        """Tell the progress of the formats still being built, when that changed."""
+        if not flight.exports:
+            return
+        exports = zip(self.options.formats, flight.exports, strict=True)
+        left = [fmt for fmt, export in exports if not export.done()]
+        if left and left != self.shown.get(i):
+            self.shown[i] = left
+            self.stage(i, ", ".join(left))
+
+    def _export(self, i: int, flight: Flight) -> None:
+        result = flight.run.result()
+        if isinstance(result, Failed):
+            flight.failed = result
+            return
+        if i not in self.builds:
+            build = Path(tempfile.mkdtemp(dir=flight.folder.target, prefix=STAGE_PREFIX))
+            flight.exits.callback(shutil.rmtree, build, ignore_errors=True)
+            self.builds[i] = build
+        formats = self.options.formats
+        self.stage(i, ", ".join(formats))
+        label, debug = str(flight.outcome.path), self.options.debug
+        submitted = {}
+        # the costliest format first: a worker free now takes the PDF
+        for fmt in sorted(formats, key=lambda f: -BY_NAME[f].cost):
+            dest = self.builds[i] / fmt
+            shutil.rmtree(dest, ignore_errors=True)  # what a dead worker left of it
+            dest.mkdir()
+            args = (result, fmt, flight.context, str(dest), self.environment, debug, label)
+            submitted[fmt] = self.pool.submit(_export_task, *args)
+        flight.exports = [submitted[fmt] for fmt in formats]
+
+    def place(self, flight: Flight, stage: Path, fmt: str, built: Built) -> list[str]:
+        source = self.builds[flight.outcome.index] / fmt
+        for name in built.names:
+            target = stage / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(source / name, target)
+        return sorted(built.names)
+
+    def stop(self) -> None:
+        # the workers first: none may still write into a folder about to be removed
+        self.pool.shutdown(wait=True, cancel_futures=True)
+        super().stop()
