@@ -208,3 +208,27 @@ def test_constants_can_be_overridden():
     assert math.isclose(
         thin.summary["work_rolling_mj"].iloc[0], base.summary["work_rolling_mj"].iloc[0]
     )
+
+
+def test_a_column_of_one_value_is_held_in_one_number_with_the_same_bits():
+    """A feature that is off gives columns of zeros (the battery's, idle fuel...): they are
+    held as a view of one number, so a 1,000,000-row table does not hold 8 MB of zeros per
+    such column; every value is the one the full column had."""
+    from roadload.engine import compact
+
+    full = np.zeros(1000)
+    held = compact(full)
+    assert held.strides == (0,) and held.base.nbytes == 8 and not held.flags.writeable
+    assert np.array_equal(held, full) and held.shape == full.shape
+    signed = np.full(5, -0.0)  # -0.0 == 0.0 in numpy: the first value's bits are kept
+    assert np.signbit(compact(signed)).all()
+    varied = np.array([0.0, 0.0, 1e-300])
+    assert compact(varied) is varied
+    sweep = np.zeros((3, 4))  # a sweep's (variants, samples) columns stay as they are
+    assert compact(sweep) is sweep
+    car = roadload.parse_scenario(scenario_yaml()).vehicles[0]  # no battery
+    table = interval_table(cyc.load_builtin("nedc"), car)
+    zero = table["battery_energy_j"].to_numpy()
+    assert zero.strides == (0,) and (zero == 0).all()
+    # arithmetic on a held column gives full arrays, as before
+    assert (table["battery_energy_j"] + table["time_s"]).to_numpy().strides == (8,)

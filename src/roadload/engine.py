@@ -47,7 +47,7 @@ def evaluate(
             return scopes[scope][name]
         if name not in values:
             comp = computation(name, models)
-            values[name] = comp.function(*(value(a) for a in comp.args))
+            values[name] = compact(comp.function(*(value(a) for a in comp.args)))
         return values[name]
 
     return {name: value(name) for name in names}
@@ -58,12 +58,23 @@ def cycle_inputs(cycle: Cycle) -> dict[str, np.ndarray]:
     return {"time_s": cycle.time_s, "speed_kmh": cycle.speed_kmh, "grade": cycle.grade}
 
 
+def compact(values: np.ndarray) -> np.ndarray:
+    """A column whose values are all one number as a read-only view of that number (8 bytes
+    rather than 8 per row: a feature that is off, such as the battery's columns of a car
+    without one, gives columns of zeros); the same values, bit for bit."""
+    if isinstance(values, np.ndarray) and values.ndim == 1 and values.size > 1:
+        if values.dtype.kind == "f" and (values == values[0]).all():
+            return np.broadcast_to(values[:1].copy(), values.shape)  # not a view: frees the rest
+    return values
+
+
 def interval_arrays(
     cycle: Cycle, vehicle: VehicleInputs, constants: Mapping[str, float]
 ) -> dict[str, np.ndarray]:
-    """The per-interval table of a resolved vehicle as a dict of numpy arrays."""
+    """The per-interval table of a resolved vehicle as a dict of numpy arrays (a column of
+    one value :func:`compact`)."""
     cols = evaluate(cycle_inputs(cycle), vehicle.parameters, constants, vehicle.models)
-    return {name: np.asarray(cols[name], dtype=float) for name in NAMES}
+    return {name: compact(np.asarray(cols[name], dtype=float)) for name in NAMES}
 
 
 def interval_columns(

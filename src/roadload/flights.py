@@ -10,6 +10,7 @@ import os
 import shutil
 import signal
 import tempfile
+import threading
 import time
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -340,6 +341,7 @@ class LocalFlights(Flights):
         self.environment = _environment()
         self.builds: dict[int, Path] = {}  # a flight's folder of per-format folders
         self.shown: dict[int, list[str]] = {}
+        self.interrupted = False
 
     def limit(self) -> int:
         return self.PER_WORKER * self.jobs
@@ -349,12 +351,35 @@ class LocalFlights(Flights):
             max_workers=self.jobs, mp_context=self.context, initializer=_worker_init
         )
 
+    def run(self) -> Iterator[Outcome]:
+        """:meth:`Flights.run`, Ctrl-C taken at a safe point: a KeyboardInterrupt raised
+        inside the pool's own calls can leave it unable to shut down (its manager thread
+        then waits for ever for a worker that never got its sentinel)."""
+        if threading.current_thread() is not threading.main_thread():
+            yield from super().run()  # signals reach the main thread only
+            return
+        previous = signal.signal(signal.SIGINT, self._on_sigint)
+        try:
+            yield from super().run()
+        finally:
+            signal.signal(signal.SIGINT, previous)
+
+    def _on_sigint(self, _signum, _frame) -> None:
+        self.interrupted = True
+
     def submit(self, flight: Flight) -> None:
         args = (str(flight.outcome.path), self.environment, self.options.debug)
         flight.run = self.pool.submit(_run_task, *args)
         flight.exports = []
 
     def wait(self) -> None:
+        if self.interrupted:
+            raise KeyboardInterrupt
+        self._wait()
+        if self.interrupted:
+            raise KeyboardInterrupt
+
+    def _wait(self) -> None:
         running = [f.run for f in self.flying.values() if not f.exports and f.failed is None]
         futures = running + [e for f in self.flying.values() for e in f.exports if not e.done()]
         if futures:
