@@ -170,10 +170,21 @@ def test_a_worker_killed_mid_batch_loses_no_scenario(tmp_path, monkeypatch):
             proc.kill()
             proc.wait()
     assert proc.returncode == 0 and "Traceback" not in err, err
-    again = [f for f in files if f"warning: {f}: a worker process ended" in err]
+    again = [f for f in files if f"warning: {f}: a worker process of the pool ended" in err]
     assert again, err  # the kill hit a worker: what it held was built again
     assert err.count("built again") == len(again), err
     serial = run(*files, "-o", tmp_path / "j1", "-j", "1", "-q")
     assert serial.exit_code == 0, serial.stderr
     for f in files:
         assert tree(out / f.stem) == tree(tmp_path / "j1" / f.stem), f
+
+
+def test_a_serial_run_tells_its_stages_studies_included(tmp_path):
+    sweep = "studies:\n  - {id: m, kind: sweep, field: mass_kg, values: [1000, 1100]}\n"
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]", extra=sweep))
+    stages = []
+    options = BatchOptions(out=tmp_path / "out", formats=("csv", "xlsx"))
+    (outcome,) = run_batch([path], options, jobs=1, on_stage=lambda i, s: stages.append((i, s)))
+    assert outcome.ok
+    assert stages == [(0, "load"), (0, "engine"), (0, "studies"), (0, "csv"), (0, "xlsx")]

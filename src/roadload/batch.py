@@ -58,7 +58,7 @@ def _process(outcome: Outcome, options: BatchOptions, stage: Callable[[str], Non
         checked(outcome, [str(f) for f in scenario.study_errors])
         return
     stage("engine")
-    result = run_scenario(scenario)
+    result = run_scenario(scenario, on_stage=stage)
     folder = write_report(result, options.out, options.formats, on_format=stage)
     written(outcome, scenario, len(result.tables), folder, [str(f) for f in result.failed_studies])
 

@@ -404,8 +404,8 @@ class LocalFlights(Flights):
                 continue  # done before the death, or not started: nothing lost
             flight.attempts += 1
             lost = (
-                f"{flight.outcome.path}: a worker process ended while this scenario was being "
-                "built (killed, or out of memory?)"
+                f"{flight.outcome.path}: a worker process of the pool ended (killed, or out of "
+                "memory?) while this scenario was in flight"
             )
             if flight.attempts > self.RETRIES:
                 times = f"{flight.attempts} times"

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections import OrderedDict
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 
 import pandas as pd
@@ -143,8 +143,11 @@ class ScenarioResult:
         )
 
 
-def run_scenario(scenario: Scenario) -> ScenarioResult:
-    """Compute the per-interval table and the summaries of every vehicle x cycle."""
+def run_scenario(
+    scenario: Scenario, on_stage: Callable[[str], None] | None = None
+) -> ScenarioResult:
+    """Compute the per-interval table and the summaries of every vehicle x cycle, then the
+    studies (``on_stage`` is told ``"studies"`` as they start, for progress)."""
     vehicles = {
         v.id: resolve_vehicle(v, *scenario.inheritance.get(v.id, ())) for v in scenario.vehicles
     }
@@ -164,6 +167,8 @@ def run_scenario(scenario: Scenario) -> ScenarioResult:
     if not any(scenario.references):
         summary = summary[list(SUMMARY_COLUMNS)]
     phases = pd.DataFrame(phase_rows, columns=list(PHASE_COLUMNS))
+    if on_stage is not None and scenario.studies:
+        on_stage("studies")
     studies, failures = run_studies(scenario)
     return ScenarioResult(
         scenario,
