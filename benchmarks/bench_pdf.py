@@ -43,13 +43,20 @@ def _cpu() -> float:
 def _child(paths: list[str], workers: int | None) -> None:
     """Build each scenario's PDF in this process; print one JSON line per scenario.
 
-    The steps are :func:`build_pdf`'s own timings (wall-clock seconds of the
-    figures, the templating and WeasyPrint), so they cannot drift from what the
-    report does.
+    The steps are :func:`build_pdf`'s own, so they cannot drift from what the
+    report does; its clock (``time.perf_counter`` as its module sees it) is
+    replaced by :func:`_cpu`, so each step is CPU seconds, its figure workers'
+    included (they are waited for before the step ends), not wall seconds.
     """
+    import time
+    import types
+
     import roadload
     from roadload.exporters import pdf
     from roadload.report import report_context
+
+    # build_pdf (the baseline's too) reads pdf.time.perf_counter at each step
+    pdf.time = types.SimpleNamespace(**{**vars(time), "perf_counter": _cpu})
 
     workers = pdf.WORKERS if workers is None else workers
     for path in paths:
