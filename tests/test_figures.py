@@ -132,7 +132,7 @@ def test_compact_svg_leaves_out_what_paints_nothing():
     assert '<g id="referenced">' in out
     assert '<text x="1" y="2">10</text>' in out  # no rotate(-0)
     assert '<g transform="translate(3 4)">' in out
-    glyphs = '<text><tspan x="0" y="0" style="font-size: 8px">T</tspan><tspan x="4.9"'
+    glyphs = '<text><tspan x="0" y="0" font-size="8px">T</tspan><tspan x="4.9"'
     assert glyphs in out and "\u00a0</tspan></text>" in out  # the no-break space is a glyph
     assert out.startswith('<svg width="10pt" height="10pt" viewBox="0 0 10 10" version="1.1"')
     assert 'xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink">' in out
@@ -158,20 +158,45 @@ def test_compact_svg_does_not_depend_on_elementtrees_registry(monkeypatch):
     assert figures.compact_svg(SMALL_SVG) == before
 
 
+def _declarations(text: str) -> dict[str, str]:
+    pairs = (d.split(":", 1) for d in text.split(";") if d.strip())
+    return {k.strip(): v.strip() for k, v in pairs}
+
+
 def _painted(svg: str) -> list[tuple]:
-    """Every element that paints or defines something, in order, with what it says."""
+    """Every element that paints or defines something, in order, with what it says.
+
+    What it says: its attributes, then what it inherits of the properties
+    matplotlib's style sheet sets (``*{stroke-linejoin: ...}``), the style
+    sheet's rule, which every element gets, and its ``style`` declarations,
+    which win; the elements that say nothing of their own (a ``<g>`` with an
+    ``id`` only) and the style sheet itself are left out.
+    """
+    import re
     import xml.etree.ElementTree as ET
 
     out = []
     root = ET.fromstring(svg)
     skip = {id(e) for m in root.iter("{http://www.w3.org/2000/svg}metadata") for e in m.iter()}
-    for el in root.iter():
-        attrib = dict(el.attrib)
+    rule = {}
+    for sheet in root.iter("{http://www.w3.org/2000/svg}style"):
+        universal = re.fullmatch(r"\s*\*\s*\{([^{}]*)\}\s*", sheet.text or "")
+        rule |= _declarations(universal.group(1))
+        skip.add(id(sheet))
+    inheriting = ("stroke-linejoin", "stroke-linecap")
+
+    def walk(el, inherited):
+        attrib = inherited | dict(el.attrib) | rule | _declarations(el.get("style", ""))
+        attrib.pop("style", None)
         if attrib.get("transform", "").startswith("rotate(-0 "):
             del attrib["transform"]
-        if id(el) in skip or (el.tag.endswith("}g") and set(attrib) <= {"id"}):
-            continue
-        out.append((el.tag, attrib, (el.text or "").strip()))
+        own = set(attrib) - set(inheriting)
+        if id(el) not in skip and not (el.tag.endswith("}g") and own <= {"id"}):
+            out.append((el.tag, attrib, (el.text or "").strip()))
+        for child in el:
+            walk(child, {k: attrib[k] for k in inheriting if k in attrib})
+
+    walk(root, {})
     return out
 
 

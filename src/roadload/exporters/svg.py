@@ -9,6 +9,8 @@ _SVG_NS = "http://www.w3.org/2000/svg"
 _XLINK_NS = "http://www.w3.org/1999/xlink"
 _REFERENCE = re.compile(r"url\(#([^)]+)\)")
 _NO_ROTATION = re.compile(r"^rotate\(-?0(?: [-0-9.e]+ [-0-9.e]+)?\)$")
+_DECLARATION = re.compile(r"\s*([a-z-]+)\s*:\s*([^;]+?)\s*(?:;|$)")
+_UNIVERSAL_RULE = re.compile(r"\s*\*\s*\{([^{}]*)\}\s*")
 
 
 def _plain_names(root: ET.Element) -> None:
@@ -27,6 +29,49 @@ def _plain_names(root: ET.Element) -> None:
     root.set("xmlns:xlink", _XLINK_NS)
 
 
+def _declarations(text: str) -> dict[str, str]:
+    return dict(_DECLARATION.findall(text))
+
+
+def _presentation_attributes(root: ET.Element) -> None:
+    """Every ``style`` as attributes, and matplotlib's ``*{...}`` style sheet folded in.
+
+    WeasyPrint parses each ``style`` attribute with its CSS tokenizer and
+    matches each node against the style sheet, which costs more than the
+    drawing of a short path; attributes it reads as they are. What each
+    element ends up with is the same: its own declarations win over the
+    ``*`` rule's, which every element gets, so an element is given the rule's
+    value (or its own) wherever it would not inherit that same value from its
+    parent, and always where it has an ``id`` (a ``<use>`` may draw it under
+    another parent). A style sheet other than one ``*`` rule is left alone.
+    """
+    rule: dict[str, str] = {}
+    for parent in root.iter():
+        for sheet in [c for c in parent if c.tag == "style"]:
+            m = _UNIVERSAL_RULE.fullmatch(sheet.text or "")
+            if m is None:
+                return
+            rule |= _declarations(m.group(1))
+    for parent in list(root.iter()):
+        for sheet in [c for c in parent if c.tag == "style"]:
+            parent.remove(sheet)
+
+    def convert(el: ET.Element, inherited: dict[str, str]) -> None:
+        own = _declarations(el.attrib.pop("style", ""))
+        values = dict(inherited)
+        for name, value in rule.items():
+            value = own.pop(name, value)
+            if inherited.get(name) != value or "id" in el.attrib:
+                el.set(name, value)
+            values[name] = value
+        for name, value in own.items():
+            el.set(name, value)
+        for child in el:
+            convert(child, values)
+
+    convert(root, {})
+
+
 def compact_svg(svg: str) -> str:
     """matplotlib's SVG less what paints nothing: the same picture in fewer nodes.
 
@@ -36,7 +81,9 @@ def compact_svg(svg: str) -> str:
     around every artist), whose children move up in their place and order;
     the whitespace between the glyphs of a ``<text>`` whose glyphs each
     have their own x (matplotlib's indentation, for mathtext); and
-    ``rotate(0)`` transforms. Everything else, text included, is kept as it is.
+    ``rotate(0)`` transforms. The styles become attributes
+    (:func:`_presentation_attributes`). Everything else, text included, is
+    kept as it is.
     """
     root = ET.fromstring(svg)
     for metadata in root.findall(f"{{{_SVG_NS}}}metadata"):
@@ -65,4 +112,5 @@ def compact_svg(svg: str) -> str:
                 g.tail = None
         if _NO_ROTATION.match(text.get("transform", "")):
             del text.attrib["transform"]
+    _presentation_attributes(root)
     return ET.tostring(root, encoding="unicode")
