@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from matplotlib.mathtext import MathTextParser
@@ -132,8 +134,9 @@ def test_compact_svg_leaves_out_what_paints_nothing():
     assert '<g id="referenced">' in out
     assert '<text x="1" y="2">10</text>' in out  # no rotate(-0)
     assert '<g transform="translate(3 4)">' in out
-    glyphs = '<text><tspan x="0" y="0" font-size="8px">T</tspan><tspan x="4.9"'
-    assert glyphs in out and "\u00a0</tspan></text>" in out  # the no-break space is a glyph
+    # the no-break space paints nothing: left out (the glyphs have their own x)
+    assert '<text><tspan x="0" y="0" font-size="8px">T</tspan></text>' in out
+    assert "\u00a0" not in out
     assert out.startswith('<svg width="10pt" height="10pt" viewBox="0 0 10 10" version="1.1"')
     assert 'xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink">' in out
     assert '<use xlink:href="#referenced" />' in out
@@ -145,6 +148,22 @@ def test_compact_svg_leaves_out_what_paints_nothing():
         ">T<",
         "<use",
     ]
+
+
+def test_compact_svg_writes_a_formulas_glyphs_as_runs():
+    """Glyphs that follow each other (same style, baseline, where the advance ends) join."""
+    from roadload.exporters.svg import _glyph_advance
+
+    style = "font-size: 8px; font-family: 'DejaVu Sans'"
+    x1 = _glyph_advance(style, "a")
+    x2 = x1 + _glyph_advance(style, "b")
+    glyphs = [(0, "a", style), (x1, "b", style), (x2 + 1.0, "c", style)]  # a gap before c
+    glyphs += [(x2, "x", "font-style: oblique; " + style)]  # another style
+    spans = "".join(f'<tspan x="{x}" y="0" style="{st}">{ch}</tspan>' for x, ch, st in glyphs)
+    svg = SMALL_SVG.replace('<text x="1" y="2" transform="rotate(-0 1 2)">10</text>', "")
+    out = figures.compact_svg(svg.replace('<g id="text_1">', f"<g><text>{spans}</text>"))
+    runs = re.findall(r"<tspan x=\"([^\"]+)\"[^>]*>([^<]*)</tspan>", out)
+    assert [(float(x), t) for x, t in runs if t != "T"] == [(0, "ab"), (x2 + 1.0, "c"), (x2, "x")]
 
 
 def test_compact_svg_does_not_depend_on_elementtrees_registry(monkeypatch):
@@ -170,7 +189,9 @@ def _painted(svg: str) -> list[tuple]:
     matplotlib's style sheet sets (``*{stroke-linejoin: ...}``), the style
     sheet's rule, which every element gets, and its ``style`` declarations,
     which win; the elements that say nothing of their own (a ``<g>`` with an
-    ``id`` only) and the style sheet itself are left out.
+    ``id`` only) and the style sheet itself are left out. A formula's
+    ``<text>`` says which glyphs it draws in which style (its glyphs may be
+    written one a ``<tspan>`` or as runs).
     """
     import re
     import xml.etree.ElementTree as ET
@@ -191,10 +212,22 @@ def _painted(svg: str) -> list[tuple]:
         if attrib.get("transform", "").startswith("rotate(-0 "):
             del attrib["transform"]
         own = set(attrib) - set(inheriting)
+        inherit = {k: attrib[k] for k in inheriting if k in attrib}
+        children = list(el)
+        if el.tag.endswith("}text") and children and all(c.tag.endswith("}tspan") for c in el):
+            # a formula: its glyphs, each with its style (one tspan a glyph, or a run)
+            glyphs = []
+            for span in children:
+                span_attrib = inherit | dict(span.attrib) | rule
+                span_attrib |= _declarations(span_attrib.pop("style", ""))
+                style = tuple(sorted((k, v) for k, v in span_attrib.items() if k != "x"))
+                glyphs += [(style, ch) for ch in span.text if ch != "\u00a0"]
+            out.append((el.tag, attrib, sorted(glyphs)))
+            return
         if id(el) not in skip and not (el.tag.endswith("}g") and own <= {"id"}):
             out.append((el.tag, attrib, (el.text or "").strip()))
-        for child in el:
-            walk(child, {k: attrib[k] for k in inheriting if k in attrib})
+        for child in children:
+            walk(child, inherit)
 
     walk(root, {})
     return out
@@ -211,6 +244,9 @@ def test_compacted_figures_paint_the_same_elements(jobs, monkeypatch):
         assert compact == figures.compact_svg(svg)
         assert len(compact) < len(svg)
         assert _painted(compact) == _painted(svg), job[0]
+        # a run starts where its first glyph was
+        starts = set(re.findall(r'<tspan x="([^"]+)"', compact))
+        assert starts <= set(re.findall(r'<tspan x="([^"]+)"', svg)), job[0]
 
 
 def test_the_pool_draws_what_this_process_draws_and_unfreezes_it(jobs):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import re
 import xml.etree.ElementTree as ET
 
@@ -27,6 +28,66 @@ def _plain_names(root: ET.Element) -> None:
             el.attrib[prefix[ns] + local] = el.attrib.pop(key)
     root.set("xmlns", _SVG_NS)
     root.set("xmlns:xlink", _XLINK_NS)
+
+
+@functools.lru_cache(maxsize=4096)
+def _advance(family: str, style: str, weight: str, char: str) -> float:
+    """The advance of ``char`` in the font the style names, at 1 px (unhinted, as mathtext)."""
+    from matplotlib import font_manager
+    from matplotlib.ft2font import LoadFlags
+
+    prop = font_manager.FontProperties(family=family, style=style, weight=weight)
+    font = font_manager.get_font(font_manager.findfont(prop, fallback_to_default=False))
+    font.set_size(1000, 72)
+    return font.load_char(ord(char), flags=LoadFlags.NO_HINTING).linearHoriAdvance / 65536e3
+
+
+def _glyph_advance(style: str, char: str) -> float | None:
+    """The advance of a mathtext glyph with this ``style`` [px]; None if it is not known."""
+    declared = _declarations(style)
+    try:
+        size = float(declared["font-size"].removesuffix("px"))
+        family = declared["font-family"].strip("'\"")
+        return size * _advance(
+            family,
+            declared.get("font-style", "normal"),
+            declared.get("font-weight", "normal"),
+            char,
+        )
+    except (KeyError, ValueError, RuntimeError):
+        return None
+
+
+def _merge_glyphs(text: ET.Element) -> None:
+    """A mathtext ``<text>``'s glyphs as runs: one ``<tspan>`` per run, not per glyph.
+
+    matplotlib writes each glyph of a formula as a ``<tspan>`` with its own
+    position, and WeasyPrint lays each out and paints it as a text of its
+    own. A glyph that follows the previous one of the same style on the same
+    baseline, where that one's advance ends, joins its run (WeasyPrint then
+    puts it where that advance ends); a no-break space, which paints
+    nothing, is left out (every glyph after it has its own x).
+    """
+    runs: list[list] = []  # [tspan, the x where the run's advance ends]
+    for glyph in list(text):
+        if glyph.text == "\u00a0":
+            text.remove(glyph)
+            continue
+        x = float(glyph.get("x"))
+        if runs:
+            last, end = runs[-1]
+            same = {k: v for k, v in glyph.attrib.items() if k != "x"} == {
+                k: v for k, v in last.attrib.items() if k != "x"
+            }
+            size = float(_declarations(glyph.get("style", "")).get("font-size", "0px")[:-2] or 0)
+            if same and end is not None and abs(x - end) <= 0.002 * size:
+                advance = _glyph_advance(glyph.get("style", ""), glyph.text)
+                last.text += glyph.text
+                runs[-1][1] = None if advance is None else x + advance
+                text.remove(glyph)
+                continue
+        advance = _glyph_advance(glyph.get("style", ""), glyph.text)
+        runs.append([glyph, None if advance is None else x + advance])
 
 
 def _declarations(text: str) -> dict[str, str]:
@@ -110,6 +171,8 @@ def compact_svg(svg: str) -> str:
             text.text = None
             for g in glyphs:
                 g.tail = None
+            if all(len(g) == 0 and len(g.text or "") == 1 for g in glyphs):
+                _merge_glyphs(text)
         if _NO_ROTATION.match(text.get("transform", "")):
             del text.attrib["transform"]
     _presentation_attributes(root)
