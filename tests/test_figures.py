@@ -10,7 +10,7 @@ from matplotlib.mathtext import MathTextParser
 
 import roadload
 from conftest import SCENARIOS
-from roadload.exporters import figures
+from roadload.exporters import figures, text_caches
 from roadload.exporters import pdf as pdf_exporter
 from roadload.report import report_context
 
@@ -79,11 +79,23 @@ def test_shared_mathtext_layouts_give_the_bytes_matplotlib_gives(jobs, monkeypat
     shared = [figures.draw(j) for j in jobs]
     again = [figures.draw(j) for j in jobs]  # now every layout comes from the cache
     figures._equation_svg.cache_clear()
-    monkeypatch.setattr(MathTextParser, "_parse_cached", figures.MATPLOTLIB_PARSE)
+    monkeypatch.setattr(MathTextParser, "_parse_cached", text_caches.MATPLOTLIB_PARSE)
     own = [figures.draw(j) for j in jobs]
-    assert MathTextParser._parse_cached is figures.MATPLOTLIB_PARSE
+    assert MathTextParser._parse_cached is text_caches.MATPLOTLIB_PARSE
     for job, a, b, c in zip(jobs, shared, again, own, strict=True):
         assert a == b == c, job[0]
+
+
+def test_shared_text_metrics_give_the_bytes_matplotlib_gives(jobs, monkeypatch):
+    from matplotlib import text as mtext
+
+    shared = [figures.draw(j) for j in jobs]
+    assert text_caches._svg_text_metrics.cache_info().hits > 0
+    figures._equation_svg.cache_clear()
+    monkeypatch.setattr(mtext, "_get_text_metrics_function", text_caches.MATPLOTLIB_TEXT_METRICS)
+    own = [figures.draw(j) for j in jobs]
+    for job, a, b in zip(jobs, shared, own, strict=True):
+        assert a == b, job[0]
 
 
 def test_an_equation_is_drawn_once_per_process(jobs):

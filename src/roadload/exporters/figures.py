@@ -28,9 +28,10 @@ the ``Date`` metadata is left out. Text stays text (``svg.fonttype`` "none"),
 in the equations too (DejaVu Serif, a system font of the report).
 
 What makes the PDF slow is kept small here, without changing what a reader
-sees: mathtext layouts are shared by every figure of the process
-(:func:`_shared_mathtext_parse`), an equation is drawn once per process
-(:func:`_equation_svg`), a time trace keeps only the points its page can
+sees: mathtext layouts and text extents are shared by every figure of the
+process (:mod:`roadload.exporters.text_caches`), an equation is drawn once
+per process (:func:`_equation_svg`), a figure is laid out once
+(:func:`to_svg`), a time trace keeps only the points its page can
 show (:func:`decimate`), the white backgrounds, which paint nothing on a
 white page, are left out, and so is what WeasyPrint would walk through for
 nothing (:func:`compact_svg`).
@@ -52,10 +53,10 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.backends.backend_svg import FigureCanvasSVG  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.mathtext import MathTextParser  # noqa: E402
 from matplotlib.transforms import blended_transform_factory  # noqa: E402
 
 from ..columns import BY_NAME  # noqa: E402
+from . import text_caches  # noqa: E402, F401 (importing it installs the caches)
 from .svg import compact_svg  # noqa: E402
 from .traces import COLUMN_MM, COLUMNS, decimate, trace  # noqa: E402, F401
 
@@ -210,38 +211,7 @@ def mpl_text(text: str) -> str:
     return str(text).replace("$", r"\$")
 
 
-# -- caches --------------------------------------------------------------------
-
-MATPLOTLIB_PARSE = MathTextParser._parse_cached
-"""matplotlib's own mathtext cache (what :func:`_shared_mathtext_parse` replaces)."""
-_MATHTEXT_RC = tuple(sorted(k for k in matplotlib.rcParams if k.startswith("mathtext.")))
-_OUTPUT = {"vector": "path", "raster": "agg"}
-"""A parser's ``_output_type`` -> the ``output`` that makes such a parser."""
-
-
-@functools.lru_cache(maxsize=1024)
-def _parse_once(output_type, s, dpi, prop, antialiased, load_glyph_flags, rc) -> object:
-    parser = MathTextParser(_OUTPUT[output_type])
-    return MATPLOTLIB_PARSE.__wrapped__(parser, s, dpi, prop, antialiased, load_glyph_flags)
-
-
-def _shared_mathtext_parse(parser, s, dpi, prop, antialiased, load_glyph_flags):
-    """A mathtext layout, computed once per process (replaces matplotlib's cache).
-
-    matplotlib keeps 50 layouts per *parser*, and every renderer makes its
-    own parser: each figure (and its layout pass) starts with an empty cache
-    and parses each label again. This cache is keyed on the parser's output
-    type instead, with the rest of matplotlib's own key (text, dpi, a copy of
-    the font properties, antialiasing, hinting) and the ``mathtext.*``
-    rcParams, the only other settings a parse reads. A layout is a value
-    matplotlib already shares between the draws of one figure, so sharing it
-    between figures changes no byte, whatever was drawn before.
-    """
-    rc = tuple(matplotlib.rcParams[k] for k in _MATHTEXT_RC)
-    return _parse_once(parser._output_type, s, dpi, prop, antialiased, load_glyph_flags, rc)
-
-
-MathTextParser._parse_cached = _shared_mathtext_parse
+# -- equations -----------------------------------------------------------------
 
 
 @functools.lru_cache(maxsize=256)
