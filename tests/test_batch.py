@@ -188,3 +188,24 @@ def test_a_serial_run_tells_its_stages_studies_included(tmp_path):
     (outcome,) = run_batch([path], options, jobs=1, on_stage=lambda i, s: stages.append((i, s)))
     assert outcome.ok
     assert stages == [(0, "load"), (0, "engine"), (0, "studies"), (0, "csv"), (0, "xlsx")]
+
+
+def test_one_job_is_one_process_and_the_exporters_get_their_workers_back(tmp_path):
+    """-j 1: the PDF's figures and the CSV's tables are made in this process (their pools
+    are the -j N ways); after the batch the exporters' own settings are as before."""
+    from roadload.exporters import pdf, tables
+
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]"))
+    before = (pdf.WORKERS, tables.WORKERS)
+    assert before == (2, 2)
+    seen = {}
+
+    def stage(_i, name):
+        seen[name] = (pdf.WORKERS, tables.WORKERS)
+
+    options = BatchOptions(out=tmp_path / "out", formats=("csv", "pdf"))
+    (outcome,) = run_batch([path], options, jobs=1, on_stage=stage)
+    assert outcome.ok
+    assert seen["csv"] == seen["pdf"] == (1, 1)
+    assert (pdf.WORKERS, tables.WORKERS) == before

@@ -295,7 +295,7 @@ def test_an_internal_error_asks_for_a_report_and_debug_shows_the_traceback(
 ):
     import roadload.batch
 
-    def bug(scenario):
+    def bug(scenario, on_stage=None):
         raise ZeroDivisionError("boom")
 
     monkeypatch.setattr(roadload.batch, "run_scenario", bug)

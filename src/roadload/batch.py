@@ -11,6 +11,7 @@ whatever the number of workers.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -28,6 +29,7 @@ from .batchplan import (
     written,
 )
 from .flights import LocalFlights
+from .formats import in_one_process
 from .report import write_report
 from .run import run_scenario
 
@@ -88,16 +90,20 @@ def run_batch(
         return
     plan = Plan(paths)
     done = on_done or (lambda _o: None)
-    for i in range(len(paths)):
-        if plan.refused(i):
-            done(plan.outcomes[i])
-        else:
-            o = process_scenario(i, paths[i], options, on_stage)
-            if o.interrupted:
-                raise KeyboardInterrupt
-            plan.record(o)
-            done(o)
-        yield from plan.ready()
+    # -j 1 is one process; a single task at -j N keeps its exporters' own processes (the
+    # PDF's figures, a large CSV's tables)
+    serial = jobs <= 1 and not options.check
+    with in_one_process(options.formats) if serial else contextlib.nullcontext():
+        for i in range(len(paths)):
+            if plan.refused(i):
+                done(plan.outcomes[i])
+            else:
+                o = process_scenario(i, paths[i], options, on_stage)
+                if o.interrupted:
+                    raise KeyboardInterrupt
+                plan.record(o)
+                done(o)
+            yield from plan.ready()
 
 
 __all__ = [

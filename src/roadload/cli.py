@@ -171,8 +171,10 @@ def _list_cycles(ctx: click.Context, _param, value):
     "--jobs",
     type=click.IntRange(min=1),
     default=None,
-    help="Scenarios written at once, each in its own process. Default: the usable cores "
-    f"({usable_cores()} here); 1 runs them one after another in this process.",
+    help="Worker processes: each scenario's run and each of its formats is a task, so even "
+    f"one scenario's workbook and PDF are built at once. Default: the usable cores "
+    f"({usable_cores()} here); 1 does everything in this process, one scenario after "
+    "another.",
 )
 @click.option(
     "--scheduler",

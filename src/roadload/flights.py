@@ -25,7 +25,6 @@ from .report import build_files, commit_files, open_report_folder, scenario_cont
 from .reportdir import STAGE_PREFIX, ReportFolder
 from .run import run_scenario
 from .scenario import Scenario
-from .workbooks import read_scenario
 
 
 @dataclass(frozen=True)
@@ -292,13 +291,14 @@ def _task(environment: dict[str, str | None]) -> Iterator[None]:
         _BUSY = False
 
 
-def _run_task(path: str, environment: dict, debug: bool):
-    """A pool's task: the scenario file run (its result, or a Failed)."""
+def _run_task(scenario: Scenario, label: str, environment: dict, debug: bool):
+    """A pool's task: the scenario (as this process admitted it: not read again) run; its
+    result, or a Failed."""
     with _task(environment):
         try:
-            return run_scenario(read_scenario(path))
+            return run_scenario(scenario)
         except Exception as exc:
-            return Failed(error_lines(path, exc, debug))
+            return Failed(error_lines(label, exc, debug))
 
 
 def _export_task(result, fmt: str, context: dict, dest: str, environment: dict, debug, label):
@@ -368,7 +368,8 @@ class LocalFlights(Flights):
         self.interrupted = True
 
     def submit(self, flight: Flight) -> None:
-        args = (str(flight.outcome.path), self.environment, self.options.debug)
+        label = str(flight.outcome.path)
+        args = (flight.scenario, label, self.environment, self.options.debug)
         flight.run = self.pool.submit(_run_task, *args)
         flight.exports = []
 

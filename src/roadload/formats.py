@@ -8,8 +8,9 @@ cluster read this table.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 
@@ -29,7 +30,8 @@ class OutputFormat:
     """Whether importing the exporter is slow (a process pool preloads it once)."""
     single_process: str | None = None
     """The exporter's function that stops it from starting processes of its own
-    (inside a pool's worker or a cluster's task, which are the parallelism)."""
+    (inside a pool's worker or a cluster's task, which are the parallelism; and at
+    ``-j 1``): it sets the module's ``WORKERS`` to 1."""
     cost: float = 1.0
     """CPU time relative to the others (on the shipped scenarios: csv 0.02-0.14 s,
     xlsx 1-7 s, PDF 4-11 s): a process pool starts a scenario's costliest format first."""
@@ -80,3 +82,20 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
 
 FORMATS: tuple[str, ...] = tuple(f.name for f in OUTPUT_FORMATS)
 BY_NAME: dict[str, OutputFormat] = {f.name: f for f in OUTPUT_FORMATS}
+
+
+@contextlib.contextmanager
+def in_one_process(formats) -> Iterator[None]:
+    """The formats' exporters start no process of their own in the body (``-j 1``: one
+    process does everything); their module's ``WORKERS`` is put back after."""
+    modules = [
+        importlib.import_module(BY_NAME[f].module) for f in formats if BY_NAME[f].single_process
+    ]
+    saved = [m.WORKERS for m in modules]
+    for f in formats:
+        BY_NAME[f].run_in_one_process()
+    try:
+        yield
+    finally:
+        for module, workers in zip(modules, saved, strict=True):
+            module.WORKERS = workers
