@@ -261,12 +261,35 @@ def test_compacted_figures_paint_the_same_elements(jobs, monkeypatch):
         assert starts <= set(re.findall(r'<tspan x="([^"]+)"', svg)), job[0]
 
 
-def test_the_pool_draws_what_this_process_draws_and_unfreezes_it(jobs):
+def test_the_pool_draws_what_this_process_draws_and_unfreezes_it(jobs, monkeypatch):
     import gc
+    from collections import OrderedDict
 
     some = [j for j in jobs if j[0] in ("wheel_force", "phase_bars", "equation")][:4]
-    assert figures.draw_all(some, workers=2) == figures.draw_all(some, workers=1)
+    monkeypatch.setattr(figures, "_DRAWN", OrderedDict())  # each call draws every job
+    pooled = figures.draw_all(some, workers=2)
+    monkeypatch.setattr(figures, "_DRAWN", OrderedDict())
+    assert pooled == figures.draw_all(some, workers=1)
     assert gc.get_freeze_count() == 0  # this process's collections see everything again
+
+
+def test_a_figure_drawn_before_in_the_process_is_not_drawn_again(jobs, monkeypatch):
+    """A batch's reports share figures (a cycle's trace, the same car on it): a job with the
+    same name and data is the SVG drawn first; other data is drawn; the cache is bounded."""
+    from collections import OrderedDict
+
+    monkeypatch.setattr(figures, "_DRAWN", OrderedDict())
+    job = next(j for j in jobs if j[0] == "speed_accel")
+    first = figures.draw_all([job])
+    drawn = []
+    monkeypatch.setattr(figures, "draw", lambda j: drawn.append(j) or "new")
+    assert figures.draw_all([job]) == first and drawn == []
+    name, data = job
+    other = (name, {**data, "title": "another cycle"})
+    assert figures.draw_all([job, other]) == [first[0], "new"] and drawn == [other]
+    monkeypatch.setattr(figures, "DRAWN_KEEP", 3)
+    figures.draw_all([(name, {**data, "title": str(k)}) for k in range(5)])
+    assert len(figures._DRAWN) == 3
 
 
 def test_figures_declare_the_columns_they_draw(jobs):

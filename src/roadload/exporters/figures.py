@@ -41,8 +41,11 @@ from __future__ import annotations
 
 import functools
 import gc
+import hashlib
 import io
+import pickle
 import re
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 
@@ -613,17 +616,32 @@ def draw_all(jobs: Sequence[tuple[str, dict]], workers: int = 1) -> list[str]:
     are always drawn here, before the workers are forked: their cache
     (:func:`_equation_svg`) then lasts from one report to the next, and the
     workers inherit the mathtext parser built for them. The SVG does not
-    depend on the process that drew it, so the result is the same either way.
+    depend on the process that drew it, so the result is the same either way;
+    a job this process drew before (the same name and data) is not drawn again
+    (:data:`DRAWN_KEEP`).
     """
     import multiprocessing
 
-    if workers <= 1 or len(jobs) < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return [draw(j) for j in jobs]
-    here = [i for i, (name, _) in enumerate(jobs) if name == "equation"]
-    there = [i for i, (name, _) in enumerate(jobs) if name != "equation"]
+    keys = [_job_key(j) for j in jobs]
+    out = [_DRAWN.get(k, "") for k in keys]  # drawn before in this process: the same SVG
+    todo = [i for i, svg in enumerate(out) if not svg]
+    if workers <= 1 or len(todo) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        for i in todo:
+            out[i] = draw(jobs[i])
+    else:
+        _draw_forked(jobs, todo, out, workers)
+    for i in todo:
+        _keep(keys[i], out[i])
+    return out
+
+
+def _draw_forked(jobs, todo: list[int], out: list[str], workers: int) -> None:
+    import multiprocessing
+
+    here = [i for i in todo if jobs[i][0] == "equation"]
+    there = [i for i in todo if jobs[i][0] != "equation"]
     # the longest jobs first, so that neither worker is left with a long one at the end
     there.sort(key=lambda i: _COST.get(jobs[i][0], 1.0), reverse=True)
-    out = [""] * len(jobs)
     ctx = multiprocessing.get_context("fork")
     for i in here:
         out[i] = draw(jobs[i])
@@ -638,7 +656,24 @@ def draw_all(jobs: Sequence[tuple[str, dict]], workers: int = 1) -> list[str]:
             gc.unfreeze()
         for i, svg in zip(there, drawn, strict=True):
             out[i] = svg
-    return out
+
+
+DRAWN_KEEP = 64
+"""Figures kept, by their job, for the next report of this process (a batch's reports share
+their cycles: the trace of WLTC, the paper's car on it...): about 0.1-0.3 MB each."""
+_DRAWN: OrderedDict[bytes, str] = OrderedDict()
+
+
+def _job_key(job: tuple[str, dict]) -> bytes:
+    """A job's digest: equal jobs (name, data: numbers, arrays, text) give equal SVG."""
+    return hashlib.sha256(pickle.dumps(job, protocol=5)).digest()
+
+
+def _keep(key: bytes, svg: str) -> None:
+    _DRAWN[key] = svg
+    _DRAWN.move_to_end(key)
+    while len(_DRAWN) > DRAWN_KEEP:
+        _DRAWN.popitem(last=False)
 
 
 _COST = {
