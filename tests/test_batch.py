@@ -133,6 +133,7 @@ def test_one_scenario_builds_its_formats_at_once_with_the_same_bytes(tmp_path, m
     assert pooled[0].done == serial[0].done.replace("j1", "j2")
     assert tree(tmp_path / "j2" / "test") == tree(tmp_path / "j1" / "test")
     assert stages[:3] == ["load", "engine", "csv, xlsx, pdf"], stages
+    assert 0 < pooled[0].seconds  # its formats' build times, what its line prints
 
 
 def _pool_workers(pid: int) -> list[int]:

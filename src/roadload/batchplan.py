@@ -55,6 +55,8 @@ class Outcome:
     files: int = 0
     """Files in the scenario's folder after the run (roadload's own hidden ones aside)."""
     seconds: float = 0.0
+    """Its time: in a serial run from reading to written; built by tasks, the sum of its
+    formats' build times (not the time it waited for a worker)."""
 
 
 def usable_cores() -> int:

@@ -43,6 +43,8 @@ class Built:
     data: list[bytes] | None
     runs: int
     failures: list[str]
+    seconds: float = 0.0
+    """How long the task took to build them (its worker's clock)."""
 
 
 @dataclass
@@ -192,14 +194,17 @@ class Flights:
         context["stale"] = folder.stale(formats, context["inputs"], context["version"])
         return scenario, folder, context
 
-    def _end(self, outcome: Outcome, start: float) -> None:
-        outcome.seconds = time.perf_counter() - start
+    def _end(self, outcome: Outcome, start: float, work: float | None = None) -> None:
+        """Record the outcome; its seconds are its formats' build times where it was built
+        (its time in flight includes waiting for a worker), else the time it took here."""
+        outcome.seconds = time.perf_counter() - start if work is None else work
         self.plan.record(outcome)
         self.done(outcome)
 
     def _finish(self, flight: Flight) -> None:
         """Stage and commit a scenario whose files are all back; close its folder."""
         outcome = flight.outcome
+        work = None
         try:
             with flight.exits:
                 built = self._gather(flight)
@@ -207,9 +212,10 @@ class Flights:
                     outcome.lines += built.lines
                 else:
                     self._commit(flight, built)
+                    work = sum(b.seconds for b in built.values())
         except Exception as exc:
             outcome.lines += error_lines(outcome.path, exc, self.options.debug)
-        self._end(outcome, flight.start)
+        self._end(outcome, flight.start, work)
 
     def _gather(self, flight: Flight) -> dict[str, Built] | Failed:
         """The files by format, or the first failure in the formats' order."""
@@ -240,12 +246,14 @@ def export_files(result, fmt: str, context: dict, dest: Path, debug: bool, label
     their bytes), or a :class:`Failed` (the run's, or this export's)."""
     if isinstance(result, Failed):
         return result
+    start = time.perf_counter()
     try:
         BY_NAME[fmt].run_in_one_process()  # the pool's (or cluster's) workers are the parallelism
         names = build_files(result, dest, [fmt], context)[fmt]
     except Exception as exc:
         return Failed(error_lines(label, exc, debug))
-    return Built(names, None, len(result.tables), [str(f) for f in result.failed_studies])
+    failures = [str(f) for f in result.failed_studies]
+    return Built(names, None, len(result.tables), failures, time.perf_counter() - start)
 
 
 # -- on one machine: a process pool ------------------------------------------
