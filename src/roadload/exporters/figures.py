@@ -463,7 +463,9 @@ def wheel_force(d: dict) -> str:
         t = d["time_s"]
         trace(ax, t, d["force_wheel_n"], color=COLORS["force"], lw=0.6)
         ax.axhline(0, color="#888888", lw=0.5)
-        ax.set_ylabel(axis_label("force_wheel_n", "Wheel force"))
+        # a low figure (an appendix cycle's) has room for the symbol and unit only
+        low = d.get("height_in", 2.3) < 2.0
+        ax.set_ylabel(axis_label("force_wheel_n", "" if low else "Wheel force").strip())
         shade_phases((ax,), d["phases"])
         time_axis(ax, t)
         return to_svg(fig)
