@@ -71,10 +71,10 @@ def compact(values: np.ndarray) -> np.ndarray:
 def interval_arrays(
     cycle: Cycle, vehicle: VehicleInputs, constants: Mapping[str, float]
 ) -> dict[str, np.ndarray]:
-    """The per-interval table of a resolved vehicle as a dict of numpy arrays (a column of
-    one value :func:`compact`)."""
+    """The per-interval table of a resolved vehicle as a dict of numpy arrays (a computed
+    column of one value :func:`compact`, by :func:`evaluate`)."""
     cols = evaluate(cycle_inputs(cycle), vehicle.parameters, constants, vehicle.models)
-    return {name: compact(np.asarray(cols[name], dtype=float)) for name in NAMES}
+    return {name: np.asarray(cols[name], dtype=float) for name in NAMES}
 
 
 def interval_columns(

@@ -65,6 +65,10 @@ class Flight:
     """The run's failure, where it is known here (no export is then submitted)."""
     attempts: int = 0
     """Times its tasks were lost and submitted again (a worker died)."""
+    build: Path | None = None
+    """A local pool's folder of per-format folders its export tasks build into."""
+    shown: list[str] = field(default_factory=list)
+    """The formats still being built, as the progress was last told."""
 
     def ready(self) -> bool:
         if self.failed is not None:
@@ -347,8 +351,6 @@ class LocalFlights(Flights):
             ctx.set_forkserver_preload(preload)
         self.pool = self._new_pool()
         self.environment = _environment()
-        self.builds: dict[int, Path] = {}  # a flight's folder of per-format folders
-        self.shown: dict[int, list[str]] = {}
         self.interrupted = False
 
     def limit(self) -> int:
@@ -435,8 +437,8 @@ class LocalFlights(Flights):
             return
         exports = zip(self.options.formats, flight.exports, strict=True)
         left = [fmt for fmt, export in exports if not export.done()]
-        if left and left != self.shown.get(i):
-            self.shown[i] = left
+        if left and left != flight.shown:
+            flight.shown = left
             self.stage(i, ", ".join(left))
 
     def _export(self, i: int, flight: Flight) -> None:
@@ -444,17 +446,16 @@ class LocalFlights(Flights):
         if isinstance(result, Failed):
             flight.failed = result
             return
-        if i not in self.builds:
-            build = Path(tempfile.mkdtemp(dir=flight.folder.target, prefix=STAGE_PREFIX))
-            flight.exits.callback(shutil.rmtree, build, ignore_errors=True)
-            self.builds[i] = build
+        if flight.build is None:
+            flight.build = Path(tempfile.mkdtemp(dir=flight.folder.target, prefix=STAGE_PREFIX))
+            flight.exits.callback(shutil.rmtree, flight.build, ignore_errors=True)
         formats = self.options.formats
         self.stage(i, ", ".join(formats))
         label, debug = str(flight.outcome.path), self.options.debug
         submitted = {}
         # the costliest format first: a worker free now takes the PDF
         for fmt in sorted(formats, key=lambda f: -BY_NAME[f].cost):
-            dest = self.builds[i] / fmt
+            dest = flight.build / fmt
             shutil.rmtree(dest, ignore_errors=True)  # what a dead worker left of it
             dest.mkdir()
             args = (result, fmt, flight.context, str(dest), self.environment, debug, label)
@@ -462,7 +463,7 @@ class LocalFlights(Flights):
         flight.exports = [submitted[fmt] for fmt in formats]
 
     def place(self, flight: Flight, stage: Path, fmt: str, built: Built) -> list[str]:
-        source = self.builds[flight.outcome.index] / fmt
+        source = flight.build / fmt
         for name in built.names:
             target = stage / name
             target.parent.mkdir(parents=True, exist_ok=True)

@@ -165,7 +165,7 @@ def csv_chunks(df: pd.DataFrame) -> Iterator[str]:
     if not _fast(df):
         yield _pandas_csv(df)
         return
-    yield ",".join(_quoted(n) for n in df.columns) + "\n"
+    yield csv_header(df)
     for start in range(0, len(df), CSV_CHUNK_ROWS):
         yield _body(df.iloc[start : start + CSV_CHUNK_ROWS])
 
