@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import re
 
 import numpy as np
@@ -245,7 +246,20 @@ def _painted(svg: str) -> list[tuple]:
     return out
 
 
+@contextlib.contextmanager
+def _unmerged(monkeypatch):
+    """Within it, :func:`compact_svg` keeps every stroke a path of its own."""
+    from roadload.exporters import svg as svg_module
+
+    with monkeypatch.context() as m:
+        m.setattr(svg_module, "_merge_axis_strokes", lambda root: None)
+        m.setattr(svg_module, "_merge_neighbour_strokes", lambda parent: None)
+        yield
+
+
 def test_compacted_figures_paint_the_same_elements(jobs, monkeypatch):
+    """Element by element, strokes left unmerged (the merged strokes are checked pixel by
+    pixel in test_merged_strokes_paint_the_same_pixels)."""
     with monkeypatch.context() as m:
         m.setattr(figures, "compact_svg", lambda svg: svg)
         figures._equation_svg.cache_clear()
@@ -255,10 +269,98 @@ def test_compacted_figures_paint_the_same_elements(jobs, monkeypatch):
         compact = figures.draw(job)
         assert compact == figures.compact_svg(svg)
         assert len(compact) < len(svg)
-        assert _painted(compact) == _painted(svg), job[0]
+        with _unmerged(monkeypatch):
+            unmerged = figures.compact_svg(svg)
+        assert _painted(unmerged) == _painted(svg), job[0]
         # a run starts where its first glyph was
         starts = set(re.findall(r'<tspan x="([^"]+)"', compact))
         assert starts <= set(re.findall(r'<tspan x="([^"]+)"', svg)), job[0]
+
+
+def _pages(tmp_path, name: str, svgs: list[str]) -> list:
+    """The figures one under another in a PDF, as WeasyPrint paints them, at 300 dpi."""
+    import subprocess
+
+    import weasyprint
+    from PIL import Image
+
+    from roadload.exporters.pdf import svg_uri
+
+    images = "".join(f'<p><img style="width: 16cm" src="{svg_uri(s)}"></p>' for s in svgs)
+    pdf = tmp_path / f"{name}.pdf"
+    pdf.write_bytes(weasyprint.HTML(string=f"<html><body>{images}</body></html>").write_pdf())
+    subprocess.run(["pdftoppm", "-r", "300", "-png", str(pdf), str(tmp_path / name)], check=True)
+    return [Image.open(p).convert("RGB") for p in sorted(tmp_path.glob(f"{name}-*.png"))]
+
+
+def test_merged_strokes_paint_the_same_pixels(jobs, monkeypatch, tmp_path):
+    """An axis's gridlines and tick marks, and neighbouring spines, drawn as one path each:
+    every pixel of every figure the same at 300 dpi (poppler), in far fewer nodes."""
+    from PIL import ImageChops
+
+    plots = [j for j in jobs if j[0] != "equation"]
+    merged = [figures.draw(j) for j in plots]
+    with _unmerged(monkeypatch):
+        separate = [figures.draw(j) for j in plots]
+    for job, a, b in zip(plots, merged, separate, strict=True):
+        assert a.count("<path") + a.count("<use") < b.count("<path") + b.count("<use"), job[0]
+    before, after = _pages(tmp_path, "separate", separate), _pages(tmp_path, "merged", merged)
+    assert len(before) == len(after) > 1
+    for page, (a, b) in enumerate(zip(before, after, strict=True)):
+        assert ImageChops.difference(a, b).getbbox() is None, f"page {page + 1} differs"
+
+
+MERGE_SVG = """<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink"
+     width="10pt" height="10pt" viewBox="0 0 10 10" version="1.1">
+ <g id="matplotlib.axis_1">
+  <g id="xtick_1">
+   <g id="line2d_1"><path d="M 1 9 L 1 1" clip-path="url(#c)" style="fill: none; stroke: #ccc"/></g>
+   <g id="line2d_2">
+    <defs><path id="m1" d="M 0 0 L 0 3.5" style="stroke: #000000; stroke-width: 0.8"/></defs>
+    <g><use xlink:href="#m1" x="1" y="9" style="stroke: #000000; stroke-width: 0.8"/></g>
+   </g>
+   <g id="text_1"><text x="1" y="12">0</text></g>
+  </g>
+  <g id="xtick_2">
+   <g id="line2d_3">
+    <path d="M 5.5 9 L 5.5 1" clip-path="url(#c)" style="fill: none; stroke: #ccc"/>
+   </g>
+   <g id="line2d_4">
+    <g><use xlink:href="#m1" x="5.5" y="9" style="stroke: #000000; stroke-width: 0.8"/></g>
+   </g>
+   <g id="text_2"><text x="5.5" y="12">5</text></g>
+  </g>
+  <g id="xtick_3">
+   <g id="line2d_5">
+    <path d="M 8 9 L 8 1" clip-path="url(#c)" style="fill: none; stroke: #ccc; stroke-opacity: .5"/>
+   </g>
+   <g id="line2d_6">
+    <path d="M 9 9 L 9 1" clip-path="url(#c)" style="fill:none; stroke: #ccc; stroke-dasharray: 1"/>
+   </g>
+  </g>
+ </g>
+ <g id="patch_1"><path d="M 0 9 L 0 0" style="fill: none; stroke: #000"/></g>
+ <g id="patch_2"><path d="M 0 9 L 10 9" style="fill: none; stroke: #000"/></g>
+ <g id="patch_3"><path d="M 0 0 L 1 1 L 0 1" style="stroke: #000"/></g>
+ <defs><clipPath id="c"><rect x="0" y="0" width="10" height="9"/></clipPath></defs>
+</svg>
+"""
+
+
+def test_strokes_merge_only_where_they_paint_the_same():
+    out = figures.compact_svg(MERGE_SVG)
+    paths = re.findall(r'<path d="([^"]*)"([^>]*)>', out)
+    painted = [(" ".join(d.split()), rest) for d, rest in paths if "id=" not in rest]
+    # gridlines first, then the marks placed (the marker's 3.5 below each tick), then labels
+    assert painted[0][0] == "M 1 9 L 1 1 M 5.5 9 L 5.5 1"
+    assert painted[1][0] == "M 1 9 L 1 12.5 M 5.5 9 L 5.5 12.5"
+    assert out.index("M 5.5 9 L 5.5 12.5") < out.index(">0<") < out.index(">5<")
+    # a half-transparent or a dashed line is painted as it was, and so is a filled shape
+    assert [d for d, _ in painted[2:4]] == ["M 8 9 L 8 1", "M 9 9 L 9 1"]
+    # the spines, one after the other with the same stroke: one path
+    assert painted[4][0] == "M 0 9 L 0 0 M 0 9 L 10 9"
+    assert painted[5][0] == "M 0 0 L 1 1 L 0 1" and len(painted) == 6
+    assert "<use" not in out
 
 
 def test_the_pool_draws_what_this_process_draws_and_unfreezes_it(jobs, monkeypatch):

@@ -1,4 +1,4 @@
-"""SVG for WeasyPrint: matplotlib's SVG less the nodes that paint nothing (:func:`compact_svg`)."""
+"""SVG for WeasyPrint: matplotlib's SVG in fewer nodes, painting the same (:func:`compact_svg`)."""
 
 from __future__ import annotations
 
@@ -12,6 +12,16 @@ _REFERENCE = re.compile(r"url\(#([^)]+)\)")
 _NO_ROTATION = re.compile(r"^rotate\(-?0(?: [-0-9.e]+ [-0-9.e]+)?\)$")
 _DECLARATION = re.compile(r"\s*([a-z-]+)\s*:\s*([^;]+?)\s*(?:;|$)")
 _UNIVERSAL_RULE = re.compile(r"\s*\*\s*\{([^{}]*)\}\s*")
+_NUMBER = r"-?[0-9]+(?:\.[0-9]*)?(?:e[-+]?[0-9]+)?"
+_STRAIGHT = re.compile(rf"^\s*(?:[ML]\s+{_NUMBER}\s+{_NUMBER}\s*)+$")
+"""A path of straight segments only, in absolute coordinates (matplotlib writes ``M x y L x y``)."""
+_POINT = re.compile(rf"([ML])\s+({_NUMBER})\s+({_NUMBER})")
+_SEGMENTS = re.compile(rf"^\s*(?:M\s+{_NUMBER}\s+{_NUMBER}\s+L\s+{_NUMBER}\s+{_NUMBER}\s*)+$")
+"""Subpaths of one segment each: nothing to fill (a tick mark, whose fill is left as it is)."""
+_CHANGES_A_STROKE = re.compile(r"opacity|dasharray|marker|filter|mask")
+"""Where two strokes painted one after the other differ from one path of both: a
+partly transparent stroke darkens where two overlap, a dash restarts, a marker or
+a filter is per element."""
 
 
 def _plain_names(root: ET.Element) -> None:
@@ -133,6 +143,118 @@ def _presentation_attributes(root: ET.Element) -> None:
     convert(root, {})
 
 
+def _short(value: float) -> str:
+    """A coordinate as matplotlib's SVG writes one: ``%f`` without trailing zeros."""
+    return f"{value:f}".rstrip("0").rstrip(".")
+
+
+def _joined(d: str, more: str) -> str:
+    """Two paths' data as one path's: the subpaths of ``d``, then those of ``more``."""
+    return f"{d.rstrip()} {more.lstrip()}"
+
+
+def _plain_stroke(el: ET.Element) -> bool:
+    """A path of straight segments, stroked, not filled or with nothing to fill, that no
+    other node refers to."""
+    declared = _declarations(el.get("style", ""))
+    return (
+        el.tag == "path"
+        and "id" not in el.attrib
+        and "transform" not in el.attrib
+        and bool(_STRAIGHT.match(el.get("d", "")))
+        and (
+            declared.get("fill", el.get("fill")) == "none"
+            or ("fill" not in declared and "fill" not in el.attrib and _SEGMENTS.match(el.get("d")))
+        )
+        and not any(_CHANGES_A_STROKE.search(k) for k in (*el.attrib, *declared))
+    )
+
+
+def _tick_mark(use: ET.Element, paths: dict[str, ET.Element]) -> ET.Element | None:
+    """The ``<use>`` of a tick mark as the path it draws, placed; None if it is not one."""
+    marker = paths.get(use.get("xlink:href", "")[1:])
+    if (
+        marker is None
+        or set(use.attrib) - {"xlink:href", "x", "y", "style"}
+        or set(marker.attrib) - {"id", "d", "style"}
+        or not _STRAIGHT.match(marker.get("d", ""))
+        or _CHANGES_A_STROKE.search(use.get("style", "") + marker.get("style", ""))
+    ):
+        return None
+    x, y = float(use.get("x", "0")), float(use.get("y", "0"))
+    d = "".join(
+        f"{op} {_short(float(px) + x)} {_short(float(py) + y)} "
+        for op, px, py in _POINT.findall(marker.get("d", ""))
+    )
+    # the marker's own declarations win over what it inherits from the <use>
+    style = _declarations(use.get("style", "")) | _declarations(marker.get("style", ""))
+    path = ET.Element("path", {"d": d, "style": "; ".join(f"{k}: {v}" for k, v in style.items())})
+    return path if _plain_stroke(path) else None
+
+
+def _merge_axis_strokes(root: ET.Element) -> None:
+    """An axis's gridlines as one path, and its tick marks as another.
+
+    matplotlib writes, for each tick of an axis (``<g id="matplotlib.axis_N">``),
+    its gridline (a path clipped to the axes), its mark (a ``<use>`` of one
+    marker path) and its label; WeasyPrint then styles, clips and paints each
+    line on its own. The gridlines of the same style become one path with a
+    subpath each, where the first one was, and the marks of the same style one
+    path where the first mark was. Opaque straight strokes (:func:`_plain_stroke`)
+    paint the same as one path or as several; and what a merged line now
+    precedes is another tick's: its gridline lies inside the axes, its mark
+    and label outside, beyond the mark. So every pixel is the same (the
+    report's pages are compared pixel by pixel at 300 dpi in the tests).
+    """
+    paths = {el.get("id"): el for el in root.iter("path") if el.get("id")}
+    for axis in root.iter("g"):
+        if not axis.get("id", "").startswith("matplotlib.axis_"):
+            continue
+        first: dict[tuple, ET.Element] = {}
+        for parent in list(axis.iter()):
+            for i, el in enumerate(list(parent)):
+                if el.tag == "use":
+                    mark = _tick_mark(el, paths)
+                    if mark is None:
+                        continue
+                    key = ("mark", mark.get("style"))
+                    if key not in first:
+                        mark.tail = el.tail
+                        parent.remove(el)
+                        parent.insert(i, mark)
+                        first[key] = mark
+                        continue
+                    first[key].set("d", _joined(first[key].get("d"), mark.get("d")))
+                    parent.remove(el)
+                elif _plain_stroke(el) and "clip-path" in el.attrib:
+                    key = ("grid", *sorted((k, v) for k, v in el.attrib.items() if k != "d"))
+                    if key not in first:
+                        first[key] = el
+                        continue
+                    first[key].set("d", _joined(first[key].get("d"), el.get("d")))
+                    parent.remove(el)
+
+
+def _merge_neighbour_strokes(parent: ET.Element) -> None:
+    """Paths painted one after the other with the same opaque straight stroke, as one
+    path (an axes' four spines): nothing is painted between them."""
+    kept: list[ET.Element] = []
+    for child in parent:
+        last = kept[-1] if kept else None
+        if (
+            last is not None
+            and _plain_stroke(child)
+            and _plain_stroke(last)
+            and {k: v for k, v in child.attrib.items() if k != "d"}
+            == {k: v for k, v in last.attrib.items() if k != "d"}
+        ):
+            last.set("d", _joined(last.get("d"), child.get("d")))
+            last.tail = child.tail
+            continue
+        kept.append(child)
+    parent[:] = kept
+
+
 def compact_svg(svg: str) -> str:
     """matplotlib's SVG less what paints nothing: the same picture in fewer nodes.
 
@@ -142,7 +264,10 @@ def compact_svg(svg: str) -> str:
     around every artist), whose children move up in their place and order;
     the whitespace between the glyphs of a ``<text>`` whose glyphs each
     have their own x (matplotlib's indentation, for mathtext); and
-    ``rotate(0)`` transforms. The styles become attributes
+    ``rotate(0)`` transforms. An axis's gridlines and its tick marks are
+    one path each (:func:`_merge_axis_strokes`), and so are neighbouring
+    paths with the same plain stroke, such as an axes' spines
+    (:func:`_merge_neighbour_strokes`). The styles become attributes
     (:func:`_presentation_attributes`). Everything else, text included, is
     kept as it is.
     """
@@ -151,6 +276,7 @@ def compact_svg(svg: str) -> str:
         root.remove(metadata)
     _plain_names(root)
     referenced = set(_REFERENCE.findall(svg))
+    _merge_axis_strokes(root)
     referenced |= {el.get("xlink:href", "")[1:] for el in root.iter("use")}
 
     def flatten(parent: ET.Element) -> None:
@@ -165,6 +291,8 @@ def compact_svg(svg: str) -> str:
         parent[:] = children
 
     flatten(root)
+    for parent in list(root.iter()):
+        _merge_neighbour_strokes(parent)
     for text in root.iter("text"):
         glyphs = list(text)
         if glyphs and all(g.tag == "tspan" and "x" in g.attrib for g in glyphs):
