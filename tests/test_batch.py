@@ -133,6 +133,10 @@ def test_one_scenario_builds_its_formats_at_once_with_the_same_bytes(tmp_path, m
     assert pooled[0].done == serial[0].done.replace("j1", "j2")
     assert tree(tmp_path / "j2" / "test") == tree(tmp_path / "j1" / "test")
     assert stages[:3] == ["load", "engine", "csv, xlsx, pdf"], stages
+    # the PDF's steps, as its task writes them (the pool looks every 0.2 s; the PDF takes
+    # seconds): the figures, then WeasyPrint's layout
+    shown = [s for s in stages if "pdf: " in s]
+    assert shown and all(s.endswith(("pdf: figures", "pdf: layout")) for s in shown), stages
     assert 0 < pooled[0].seconds  # its formats' build times, what its line prints
 
 
@@ -189,6 +193,44 @@ def test_a_serial_run_tells_its_stages_studies_included(tmp_path):
     (outcome,) = run_batch([path], options, jobs=1, on_stage=lambda i, s: stages.append((i, s)))
     assert outcome.ok
     assert stages == [(0, "load"), (0, "engine"), (0, "studies"), (0, "csv"), (0, "xlsx")]
+
+
+def test_a_serial_run_tells_the_steps_of_the_pdf(tmp_path):
+    """A long single scenario shows what it is at: the figures, then the layout."""
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]"))
+    stages = []
+    options = BatchOptions(out=tmp_path / "out", formats=("csv", "pdf"))
+    (outcome,) = run_batch([path], options, jobs=1, on_stage=lambda i, s: stages.append(s))
+    assert outcome.ok
+    assert stages == ["load", "engine", "csv", "pdf", "pdf: figures", "pdf: layout"]
+
+
+def test_a_pool_task_leaves_its_last_step_beside_its_folder(tmp_path, monkeypatch):
+    """What the pool's progress reads: the step file of a format's task, and the format's
+    name before the task wrote one."""
+    import roadload
+    from roadload import flights
+    from roadload.exporters import pdf
+    from roadload.report import report_context
+
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    monkeypatch.setattr(pdf, "WORKERS", pdf.WORKERS)  # the task sets it to 1, as in a worker
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]"))
+    result = roadload.run_scenario(roadload.load_scenario(path))
+    build = tmp_path / "build"
+    (build / "pdf").mkdir(parents=True)
+    flight = flights.Flight(None, None, None, {}, None, 0.0, build=build)
+    assert flights.LocalFlights._step(flight, "pdf") == "pdf"
+    env = flights._environment()
+    built = flights._export_task(
+        result, "pdf", report_context(result), str(build / "pdf"), env, False, str(path)
+    )
+    assert built.names == ["test.pdf"]
+    assert flights.step_file(build / "pdf").read_text() == "pdf: layout"
+    assert flights.LocalFlights._step(flight, "pdf") == "pdf: layout"
+    assert sorted(p.name for p in build.iterdir()) == ["pdf", "pdf.step"]
 
 
 def test_one_job_is_one_process_and_the_exporters_get_their_workers_back(tmp_path):

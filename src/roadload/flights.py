@@ -5,6 +5,7 @@ in :mod:`roadload.cluster`)."""
 from __future__ import annotations
 
 import contextlib
+import functools
 import multiprocessing
 import os
 import shutil
@@ -245,15 +246,18 @@ class Flights:
         written(flight.outcome, flight.scenario, first.runs, flight.folder.target, first.failures)
 
 
-def export_files(result, fmt: str, context: dict, dest: Path, debug: bool, label: str):
+def export_files(
+    result, fmt: str, context: dict, dest: Path, debug: bool, label: str, on_format=None
+):
     """One format's files of a run built into ``dest`` (a :class:`Built` naming them, without
-    their bytes), or a :class:`Failed` (the run's, or this export's)."""
+    their bytes), or a :class:`Failed` (the run's, or this export's); ``on_format`` as
+    :func:`~roadload.report.build_files`'s."""
     if isinstance(result, Failed):
         return result
     start = time.perf_counter()
     try:
         BY_NAME[fmt].run_in_one_process()  # the pool's (or cluster's) workers are the parallelism
-        names = build_files(result, dest, [fmt], context)[fmt]
+        names = build_files(result, dest, [fmt], context, on_format)[fmt]
     except Exception as exc:
         return Failed(error_lines(label, exc, debug))
     failures = [str(f) for f in result.failed_studies]
@@ -315,9 +319,25 @@ def _run_task(scenario: Scenario, label: str, environment: dict, debug: bool):
 
 def _export_task(result, fmt: str, context: dict, dest: str, environment: dict, debug, label):
     """A pool's task: one format's files built into ``dest``, a folder of their own inside
-    the scenario's staging folder (formats built at once must not mix their files)."""
+    the scenario's staging folder (formats built at once must not mix their files); the
+    step it is at in the file :func:`step_file` names, for the progress."""
+    dest_path = Path(dest)
+    tell = functools.partial(_write_step, step_file(dest_path))
     with _task(environment):
-        return export_files(result, fmt, context, Path(dest), debug, label)
+        return export_files(result, fmt, context, dest_path, debug, label, tell)
+
+
+def step_file(dest: Path) -> Path:
+    """Where a pool's task building into ``dest`` writes the step it is at (``pdf:
+    figures``): beside its folder, in the scenario's build folder. A file, not a queue: a
+    worker killed while writing it leaves no lock held."""
+    return dest.with_name(f"{dest.name}.step")
+
+
+def _write_step(path: Path, step: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(step, encoding="utf-8")
+    os.replace(tmp, path)  # the reader sees the last step whole, or none
 
 
 def _broken(future) -> bool:
@@ -436,10 +456,20 @@ class LocalFlights(Flights):
         if not flight.exports:
             return
         exports = zip(self.options.formats, flight.exports, strict=True)
-        left = [fmt for fmt, export in exports if not export.done()]
+        left = [self._step(flight, fmt) for fmt, export in exports if not export.done()]
         if left and left != flight.shown:
             flight.shown = left
             self.stage(i, ", ".join(left))
+
+    @staticmethod
+    def _step(flight: Flight, fmt: str) -> str:
+        """The step a format's task last wrote (``pdf: layout``); the format before any."""
+        if flight.build is None:
+            return fmt
+        try:
+            return step_file(flight.build / fmt).read_text(encoding="utf-8")
+        except OSError:  # none written yet
+            return fmt
 
     def _export(self, i: int, flight: Flight) -> None:
         result = flight.run.result()
@@ -457,6 +487,7 @@ class LocalFlights(Flights):
         for fmt in sorted(formats, key=lambda f: -BY_NAME[f].cost):
             dest = flight.build / fmt
             shutil.rmtree(dest, ignore_errors=True)  # what a dead worker left of it
+            step_file(dest).unlink(missing_ok=True)
             dest.mkdir()
             args = (result, fmt, flight.context, str(dest), self.environment, debug, label)
             submitted[fmt] = self.pool.submit(_export_task, *args)

@@ -32,6 +32,9 @@ class OutputFormat:
     """The exporter's function that stops it from starting processes of its own
     (inside a pool's worker or a cluster's task, which are the parallelism; and at
     ``-j 1``): it sets the module's ``WORKERS`` to 1."""
+    steps: tuple[str, ...] = ()
+    """The steps its writer tells, in order, for progress: a writer with steps takes an
+    ``on_step`` callable, called with each as it starts."""
     cost: float = 1.0
     """CPU time relative to the others (on the shipped scenarios: csv 0.02-0.14 s,
     xlsx 1-7 s, PDF 4-11 s): a process pool starts a scenario's costliest format first."""
@@ -76,6 +79,7 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
         "write_pdf",
         heavy=True,
         single_process="single_process",
+        steps=("figures", "layout"),
     ),
 )
 """Every format, in the order a run writes them."""

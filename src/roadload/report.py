@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -138,6 +139,10 @@ def open_report_folder(scenario: Scenario, out_root: str | Path):
     return open_folder(target_folder(out_root, scenario.id), scenario.id, scenario.input_files)
 
 
+def _tell_step(on_format: Callable[[str], None], fmt: str, step: str) -> None:
+    on_format(f"{fmt}: {step}")
+
+
 def build_files(
     result: ScenarioResult,
     dest: Path,
@@ -148,13 +153,19 @@ def build_files(
     """Run each format's exporter into the folder ``dest``; the relative names each wrote.
 
     ``context`` is :func:`report_context`'s, with ``stale`` from the report folder.
+    ``on_format`` is told of each format as it starts, then of each of its steps
+    (:attr:`~roadload.formats.OutputFormat.steps`) as ``"pdf: figures"``.
     """
     produced: dict[str, list[str]] = {}
     for fmt in formats:
+        spec = BY_NAME[fmt]
+        told = {}
         if on_format is not None:
             on_format(fmt)
+            if spec.steps:
+                told["on_step"] = functools.partial(_tell_step, on_format, fmt)
         before = _files_below(dest)
-        BY_NAME[fmt].writer_function()(result, dest, context)
+        spec.writer_function()(result, dest, context, **told)
         produced[fmt] = sorted(_files_below(dest) - before)
     return produced
 

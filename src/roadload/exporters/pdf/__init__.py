@@ -31,6 +31,7 @@ the PDF identifier is a hash of the content.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from ...naming import safe_name
@@ -66,13 +67,17 @@ def build_pdf(
     context: dict,
     workers: int | None = None,
     timings: dict | None = None,
+    on_step: Callable[[str], None] | None = None,
 ) -> bytes:
     """The report's PDF bytes; ``timings`` (if given) receives the seconds of each step.
 
     ``workers``: processes drawing the figures (default :data:`WORKERS`, read at call
-    time, so that a batch's worker processes can set it to 1).
+    time, so that a batch's worker processes can set it to 1). ``on_step`` is told
+    ``"figures"`` as they are drawn, then ``"layout"`` as WeasyPrint starts.
     """
     workers = WORKERS if workers is None else workers
+    tell = on_step or (lambda _step: None)
+    tell("figures")
     t0 = time.perf_counter()
     embedded = attachments(result, context)
     report, refs = document(result, context, [e.info() for e in embedded])
@@ -81,6 +86,7 @@ def build_pdf(
     t1 = time.perf_counter()
     html = render_html(report)
     t2 = time.perf_counter()
+    tell("layout")
     pdf = html_to_pdf(html, embedded, context["build_time"])
     t3 = time.perf_counter()
     if timings is not None:
@@ -88,10 +94,16 @@ def build_pdf(
     return pdf
 
 
-def write_pdf(result: ScenarioResult, folder: Path, context: dict) -> list[Path]:
-    """Write ``folder/<scenario id>.pdf`` (temporary file, then renamed into place)."""
+def write_pdf(
+    result: ScenarioResult,
+    folder: Path,
+    context: dict,
+    on_step: Callable[[str], None] | None = None,
+) -> list[Path]:
+    """Write ``folder/<scenario id>.pdf`` (temporary file, then renamed into place);
+    ``on_step`` as :func:`build_pdf`'s."""
     path = Path(folder) / f"{safe_name(result.scenario.id)}.pdf"
-    atomic_write_bytes(path, build_pdf(result, context))
+    atomic_write_bytes(path, build_pdf(result, context, on_step=on_step))
     return [path]
 
 
