@@ -28,10 +28,10 @@ class OutputFormat:
     when the format cannot hold the scenario; None: it can hold any."""
     heavy: bool = False
     """Whether importing the exporter is slow (a process pool preloads it once)."""
-    single_process: str | None = None
-    """The exporter's function that stops it from starting processes of its own
-    (inside a pool's worker or a cluster's task, which are the parallelism; and at
-    ``-j 1``): it sets the module's ``WORKERS`` to 1."""
+    own_processes: bool = False
+    """Whether the exporter starts processes of its own, as many as its module's
+    ``WORKERS``: set to 1 inside a pool's worker or a cluster's task, which are the
+    parallelism, and at ``-j 1`` (:meth:`run_in_one_process`, :func:`in_one_process`)."""
     steps: tuple[str, ...] = ()
     """The steps its writer tells, in order, for progress: a writer with steps takes an
     ``on_step`` callable, called with each as it starts."""
@@ -50,8 +50,8 @@ class OutputFormat:
 
     def run_in_one_process(self) -> None:
         """Keep the exporter in this process (call in a pool's worker or a cluster task)."""
-        if self.single_process:
-            self._function(self.single_process)()
+        if self.own_processes:
+            importlib.import_module(self.module).WORKERS = 1
 
 
 OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
@@ -60,7 +60,7 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
         "per-interval tables, summaries and studies as CSV, with summary.json",
         "roadload.exporters.tables",
         "write_tables",
-        single_process="single_process",
+        own_processes=True,
         cost=0.02,
     ),
     OutputFormat(
@@ -78,7 +78,7 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
         "roadload.exporters.pdf",
         "write_pdf",
         heavy=True,
-        single_process="single_process",
+        own_processes=True,
         steps=("figures", "layout"),
     ),
 )
@@ -93,7 +93,7 @@ def in_one_process(formats) -> Iterator[None]:
     """The formats' exporters start no process of their own in the body (``-j 1``: one
     process does everything); their module's ``WORKERS`` is put back after."""
     modules = [
-        importlib.import_module(BY_NAME[f].module) for f in formats if BY_NAME[f].single_process
+        importlib.import_module(BY_NAME[f].module) for f in formats if BY_NAME[f].own_processes
     ]
     saved = [m.WORKERS for m in modules]
     for f in formats:

@@ -199,15 +199,9 @@ def table_path(folder: Path, vehicle_id: str, cycle_name: str) -> Path:
 WORKERS = 2
 """Processes writing a scenario's per-interval tables (forked from this one; formatting
 the floats is most of the time of a CSV run). 1 inside a pool's worker or a cluster's task,
-which are the parallelism already (:func:`single_process`)."""
+which are the parallelism already (:meth:`~roadload.formats.OutputFormat.run_in_one_process`)."""
 PARALLEL_MIN_CELLS = 2_000_000
 """Below this many cells a scenario's tables are written here: forking costs more."""
-
-
-def single_process() -> None:
-    """Write the tables in this process (no pool inside a pool's worker)."""
-    global WORKERS
-    WORKERS = 1
 
 
 _FORKED: tuple = ()

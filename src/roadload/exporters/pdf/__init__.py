@@ -52,14 +52,9 @@ from .render import (
 from .sections import document
 
 WORKERS = 2
-"""Processes drawing the figures (see benchmarks/bench_pdf.py for the measurement)."""
-
-
-def single_process() -> None:
-    """Draw the figures in this process (a pool's worker or a cluster's task is the
-    parallelism: no second pool inside it)."""
-    global WORKERS
-    WORKERS = 1
+"""Processes drawing the figures (see benchmarks/bench_pdf.py for the measurement); 1 in
+a pool's worker, a cluster's task and at ``-j 1``, which are the parallelism or want none
+(:meth:`~roadload.formats.OutputFormat.run_in_one_process`)."""
 
 
 def build_pdf(
@@ -110,7 +105,6 @@ def write_pdf(
 __all__ = [
     "PDF_VARIANT",
     "WORKERS",
-    "single_process",
     "Embedded",
     "attachments",
     "build_pdf",
