@@ -196,3 +196,32 @@ def test_scenario_vehicle_error_lists_the_vehicles(result):
         result.scenario.vehicle("ref-1300")
     assert isinstance(err.value, KeyError)
     assert str(err.value) == "no vehicle 'ref-1300' in scenario 'test'; vehicles: ref-1200"
+
+
+def test_the_readmes_python_examples_run_as_written(tmp_path, monkeypatch):
+    """Each ```python block of the README, run in order in a folder holding the shipped
+    scenarios: an example a reader copies must work (and says what it shows)."""
+    import re
+    import subprocess
+    import sys
+
+    from conftest import SCENARIOS
+
+    readme = (SCENARIOS.parent / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"^```python\n(.*?)^```", readme, re.S | re.M)
+    assert len(blocks) >= 2
+    (tmp_path / "scenarios").symlink_to(SCENARIOS)
+    monkeypatch.chdir(tmp_path)
+    for block in blocks:
+        namespace: dict = {}
+        exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102 - the README's own code
+        assert "result" in namespace and not namespace["result"].summary.empty
+        # as ruff formats the project's code
+        check = subprocess.run(
+            [sys.executable, "-m", "ruff", "format", "--check", "--line-length", "100", "-"],
+            input=block,
+            capture_output=True,
+            text=True,
+        )
+        assert check.returncode == 0, block
+    assert (tmp_path / "reports" / "paper-table1" / "summary.csv").is_file()
