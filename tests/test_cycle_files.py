@@ -308,8 +308,12 @@ def test_several_sheets_need_a_sheet(tmp_path):
 @pytest.mark.parametrize(
     ("name", "message"),
     [
-        ("m.xlsm", "macro-enabled workbooks are not read; save the sheet as .xlsx or .csv"),
-        ("old.xls", "the old Excel format .xls is not read; save the workbook as .xlsx"),
+        ("m.xlsm", "a macro-enabled workbook (.xlsm) is not read; save the sheet as .xlsx or .csv"),
+        ("old.xls", "the old Excel format .xls is not read; save the sheet as .xlsx or .csv"),
+        (
+            "t.ods",
+            "an OpenDocument spreadsheet (.ods) is not read; save the sheet as .xlsx or .csv",
+        ),
         (
             "renamed.xlsx",
             "not an .xlsx workbook (it is not a zip archive; if it is a CSV file, name it .csv)",
@@ -325,7 +329,7 @@ def test_a_macro_workbook_named_in_a_scenario_is_refused_by_the_reader(write):
     m = write("m.xlsm", "")
     path = write("s.yaml", scenario_yaml(cycles="[m.xlsm]"))
     assert scenario_error(path) == (
-        f"{path}: cycles[0]: {m}: macro-enabled workbooks are not read; "
+        f"{path}: cycles[0]: {m}: a macro-enabled workbook (.xlsm) is not read; "
         "save the sheet as .xlsx or .csv"
     )
 

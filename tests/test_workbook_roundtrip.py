@@ -362,12 +362,20 @@ EXPECTED = (
 @pytest.mark.parametrize(
     ("name", "content", "message"),
     [
-        ("old.xls", "book", "the old Excel format .xls is not read; save the workbook as .xlsx"),
+        (
+            "old.xls",
+            "book",
+            "the old Excel format .xls is not read; save it as .xlsx (Excel Workbook)",
+        ),
         (
             "macro.xlsm",
             "book",
-            "a macro-enabled workbook (.xlsm) is not read; save it as .xlsx (Excel Workbook), "
-            "without macros",
+            "a macro-enabled workbook (.xlsm) is not read; save it as .xlsx (Excel Workbook)",
+        ),
+        (
+            "sheet.ods",
+            "book",
+            "an OpenDocument spreadsheet (.ods) is not read; save it as .xlsx (Excel Workbook)",
         ),
         (
             "table.xlsx",
@@ -386,7 +394,7 @@ EXPECTED = (
             f"is a damaged ZIP file (File is not a zip file), not a readable workbook; {EXPECTED}",
         ),
     ],
-    ids=["xls", "xlsm", "csv-renamed", "ole-encrypted", "truncated-zip"],
+    ids=["xls", "xlsm", "ods", "csv-renamed", "ole-encrypted", "truncated-zip"],
 )
 def test_files_that_are_not_workbooks_roadload_reads(books, tmp_path, name, content, message):
     data = books["hill_variants"].read_bytes()

@@ -4,6 +4,9 @@
   reader hang, a device (``/dev/zero``, also through a symlink) would feed it
   without end, a folder cannot be read at all. The check is an ``os.stat`` of
   the resolved path, made before the file is opened.
+* :func:`spreadsheet_not_read`: a spreadsheet format roadload does not read
+  (macros, .xls, .xlsb, .ods) is refused by its suffix, named, with what to
+  save it as instead; the scenario and the cycle readers word it the same.
 * :func:`excerpt`: an error quotes at most :data:`EXCERPT_CHARS` characters of
   a file's content, with control characters replaced, so that a message can
   be printed as it is and never carries a line of some file at length.
@@ -20,6 +23,23 @@ from .errors import InputFileError
 
 EXCERPT_CHARS = 40
 """Most characters of a file's content an error message quotes."""
+
+SPREADSHEETS_NOT_READ = {
+    ".xlsm": "a macro-enabled workbook (.xlsm)",
+    ".xltm": "a macro-enabled template (.xltm)",
+    ".xls": "the old Excel format .xls",
+    ".xlsb": "a binary workbook (.xlsb)",
+    ".ods": "an OpenDocument spreadsheet (.ods)",
+}
+"""Spreadsheet formats refused by their suffix (roadload reads .xlsx), as a message names them."""
+
+
+def spreadsheet_not_read(path: str | Path, instead: str) -> str | None:
+    """Why ``path`` is not read, if its suffix is a spreadsheet format roadload refuses:
+    ``"the old Excel format .xls is not read; " + instead``; else None."""
+    what = SPREADSHEETS_NOT_READ.get(Path(path).suffix.lower())
+    return None if what is None else f"{what} is not read; {instead}"
+
 
 _KINDS = (
     (stat.S_ISDIR, "a folder"),

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CycleError
-from ..inputs import check_regular_file
+from ..inputs import check_regular_file, spreadsheet_not_read
 from ..units import SPEED_UNITS_TO_KMH, speed_m_s_from_kmh
 from .header import ELEVATION_COLUMN, GRADE_COLUMNS, SPEED_COLUMNS, TIME_COLUMN, header_columns
 from .tables import Table, read_table
@@ -229,14 +229,9 @@ def read_cycle_file(
 def _check_file(path: Path, max_samples: int) -> Path:
     """The file to read, once its type, ``max_samples`` and its size are found right."""
     suffix = path.suffix.lower()
-    if suffix in (".xlsm", ".xltm"):
-        raise CycleError(
-            path, None, "macro-enabled workbooks are not read; save the sheet as .xlsx or .csv"
-        )
-    if suffix == ".xls":
-        raise CycleError(
-            path, None, "the old Excel format .xls is not read; save the workbook as .xlsx"
-        )
+    refused = spreadsheet_not_read(path, "save the sheet as .xlsx or .csv")
+    if refused:
+        raise CycleError(path, None, refused)
     if suffix not in (".csv", ".xlsx"):
         raise CycleError(path, None, f"unknown cycle file type {suffix!r}; use .csv or .xlsx")
     if not 2 <= max_samples <= MAX_SAMPLES_CEILING:

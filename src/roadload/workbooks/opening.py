@@ -23,18 +23,12 @@ from ..exporters.workbook.layout import (
     SOURCE_ROWS,
     SOURCE_SHEET,
 )
-from ..inputs import check_regular_file
+from ..inputs import SPREADSHEETS_NOT_READ, check_regular_file, spreadsheet_not_read
 
 WORKBOOK_SUFFIXES = (".xlsx",)
 """Suffixes read as workbooks (anything else goes to the YAML reader)."""
-REFUSED_SUFFIXES = {
-    ".xlsm": "a macro-enabled workbook (.xlsm) is not read; save it as .xlsx "
-    "(Excel Workbook), without macros",
-    ".xls": "the old Excel format .xls is not read; save the workbook as .xlsx",
-    ".xlsb": "a binary workbook (.xlsb) is not read; save it as .xlsx",
-    ".ods": "an OpenDocument spreadsheet is not read; save it as .xlsx (Excel 2007-365)",
-}
-"""Workbook formats refused by their suffix, with what to do instead."""
+SAVE_AS = "save it as .xlsx (Excel Workbook)"
+"""What to do with a scenario in a spreadsheet format that is not read."""
 _OLE = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"
 """The first bytes of an OLE compound file: an encrypted .xlsx or an old .xls."""
 EXPECTED = (
@@ -46,7 +40,7 @@ EXPECTED = (
 def is_workbook_path(path: str | Path) -> bool:
     """Whether ``path`` is read as a workbook (by its suffix) rather than as YAML."""
     suffix = Path(path).suffix.lower()
-    return suffix in WORKBOOK_SUFFIXES or suffix in REFUSED_SUFFIXES
+    return suffix in WORKBOOK_SUFFIXES or suffix in SPREADSHEETS_NOT_READ
 
 
 def _fail(path: Path, message: str, where: str | None = None):
@@ -56,7 +50,7 @@ def _fail(path: Path, message: str, where: str | None = None):
 def check_container(path: str | Path) -> Path:
     """``path`` if it is a readable .xlsx ZIP; else a :class:`ScenarioError` saying what it is."""
     path = Path(path)
-    refused = REFUSED_SUFFIXES.get(path.suffix.lower())
+    refused = spreadsheet_not_read(path, SAVE_AS)
     if refused:
         _fail(path, refused)
     try:
