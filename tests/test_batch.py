@@ -252,3 +252,11 @@ def test_one_job_is_one_process_and_the_exporters_get_their_workers_back(tmp_pat
     assert outcome.ok
     assert seen["csv"] == seen["pdf"] == (1, 1)
     assert (pdf.WORKERS, tables.WORKERS) == before
+
+
+def test_a_step_that_cannot_be_written_fails_no_build(tmp_path):
+    """The step file is progress only: its folder gone (or full), the build goes on."""
+    from roadload import flights
+
+    flights._write_step(tmp_path / "gone" / "pdf.step", "pdf: figures")
+    assert not (tmp_path / "gone").exists()

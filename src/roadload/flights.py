@@ -335,9 +335,11 @@ def step_file(dest: Path) -> Path:
 
 
 def _write_step(path: Path, step: str) -> None:
+    """Progress only: a step that cannot be written fails nothing (the files are what count)."""
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(step, encoding="utf-8")
-    os.replace(tmp, path)  # the reader sees the last step whole, or none
+    with contextlib.suppress(OSError):
+        tmp.write_text(step, encoding="utf-8")
+        os.replace(tmp, path)  # the reader sees the last step whole, or none
 
 
 def _broken(future) -> bool:
