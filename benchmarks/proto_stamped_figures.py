@@ -5,7 +5,7 @@
 
 What #13's "PDF CPU halved" would take. WeasyPrint paints SVG node by node
 and lays out every character of an SVG ``<text>`` by itself (its
-``svg/text.py``), which is about 40 % of the PDF step. Here matplotlib writes
+``svg/text.py``): painting the plots is about 40 % of WeasyPrint's time. Here matplotlib writes
 each plot as a one-page PDF (Type 3 fonts: glyph procedures with a ToUnicode
 map, so the text stays searchable; Type 42 subsets every figure with fontTools
 and is 3x slower). The report's HTML gets an empty SVG of the same size in
