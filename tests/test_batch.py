@@ -206,6 +206,34 @@ def test_a_serial_run_tells_the_steps_of_the_pdf(tmp_path):
     assert stages == ["load", "engine", "csv", "pdf", "pdf: figures", "pdf: layout"]
 
 
+def test_write_report_tells_formats_and_steps_apart(tmp_path):
+    """The library's callbacks: on_format gets format names only, on_step (format, step)
+    as the format declares its steps (the PDF tells what its record says it tells)."""
+    import roadload
+    from roadload.formats import BY_NAME
+
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]"))
+    result = roadload.run_scenario(roadload.load_scenario(path))
+    formats, steps = [], []
+    roadload.write_report(
+        result,
+        tmp_path / "out",
+        ["csv", "pdf"],
+        on_format=formats.append,
+        on_step=lambda f, s: steps.append((f, s)),
+    )
+    assert formats == ["csv", "pdf"]
+    assert (
+        steps
+        == [("pdf", s) for s in BY_NAME["pdf"].steps]
+        == [
+            ("pdf", "figures"),
+            ("pdf", "layout"),
+        ]
+    )
+
+
 def test_a_pool_task_leaves_its_last_step_beside_its_folder(tmp_path, monkeypatch):
     """What the pool's progress reads: the step file of a format's task, and the format's
     name before the task wrote one."""
@@ -255,8 +283,8 @@ def test_one_job_is_one_process_and_the_exporters_get_their_workers_back(tmp_pat
 
 
 def test_a_step_that_cannot_be_written_fails_no_build(tmp_path):
-    """The step file is progress only: its folder gone (or full), the build goes on."""
+    """The step file is progress only: its folder gone, the build goes on."""
     from roadload import flights
 
-    flights._write_step(tmp_path / "gone" / "pdf.step", "pdf: figures")
+    flights._write_step(tmp_path / "gone" / "pdf.step", "pdf", "figures")
     assert not (tmp_path / "gone").exists()

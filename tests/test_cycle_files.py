@@ -325,6 +325,18 @@ def test_workbooks_that_are_not_read(write, name, message):
     assert error_of(path) == f"{path}: {message}"
 
 
+@pytest.mark.parametrize("name", ["t.ods", "t.xlsb", "t.xltm", "t.xls"])
+def test_a_spreadsheet_named_in_a_scenario_is_refused_by_the_reader(write, name):
+    """A cycle named as a string goes to the file reader, which says what the file is."""
+    from roadload.inputs import spreadsheet_not_read
+
+    f = write(name, "")
+    path = write("s.yaml", scenario_yaml(cycles=f"[{name}]"))
+    why = spreadsheet_not_read(f, "save the sheet as .xlsx or .csv")
+    assert why.endswith("is not read; save the sheet as .xlsx or .csv")
+    assert scenario_error(path) == f"{path}: cycles[0]: {f}: {why}"
+
+
 def test_a_macro_workbook_named_in_a_scenario_is_refused_by_the_reader(write):
     m = write("m.xlsm", "")
     path = write("s.yaml", scenario_yaml(cycles="[m.xlsm]"))

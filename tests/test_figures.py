@@ -410,3 +410,34 @@ def test_figures_declare_the_columns_they_draw(jobs):
         if name in figures.DRAWS:
             extra = {"phases", "height_in", "usable_kwh"}  # usable_kwh: the battery's scale
             assert set(data) - extra == set(figures.DRAWS[name]), name
+
+
+NOT_MERGED_SVG = """<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink"
+     width="10pt" height="10pt" viewBox="0 0 10 10" version="1.1">
+ <defs><path id="m1" d="M 0 0 L 0 3.5" style="stroke: #000000"/></defs>
+ <g id="matplotlib.axis_1">
+  <g id="xtick_1"><use xlink:href="#m1" x="1" y="9" style="stroke: #000000"/></g>
+  <g id="xtick_2" transform="translate(2 0)"><use xlink:href="#m1" x="2" y="9"/></g>
+  <g id="xtick_3" clip-path="url(#c)"><use xlink:href="#m1" x="3" y="9"/></g>
+  <g id="xtick_4"><path d="M 1 9 L 1 1" clip-path="url(#c)" style="fill:none; stroke:#ccc"/></g>
+  <g id="xtick_5"><path d="L 5 1" clip-path="url(#c)" style="fill:none; stroke:#ccc"/></g>
+  <g id="xtick_6"><path d="M 6 9 L 6 1" clip-path="url(#c)" style="fill:none; stroke:url(#g)"/></g>
+ </g>
+ <clipPath id="c">
+  <path d="M 0 0 L 10 0 L 10 9" style="fill: none"/>
+  <path d="M 0 0 L 0 9 L 10 9" style="fill: none"/>
+ </clipPath>
+</svg>
+"""
+
+
+def test_strokes_under_a_transform_a_clip_or_in_a_clip_path_are_not_merged():
+    """A group's transform or clip applies to what it holds; a clip path's children are
+    filled whatever their fill; a path that starts with L, or strokes with a gradient,
+    would paint differently joined."""
+    out = figures.compact_svg(NOT_MERGED_SVG)
+    assert out.count("<use") == 2  # the translated and the clipped marks stay as they were
+    assert '<g id="xtick_2" transform="translate(2 0)">' in out
+    paths = [" ".join(d.split()) for d in re.findall(r'<path d="([^"]*)"', out)]
+    assert "M 0 0 L 10 0 L 10 9" in paths and "M 0 0 L 0 9 L 10 9" in paths  # the clip path
+    assert "L 5 1" in paths and "M 6 9 L 6 1" in paths and "M 1 9 L 1 1" in paths

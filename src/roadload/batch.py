@@ -61,8 +61,15 @@ def _process(outcome: Outcome, options: BatchOptions, stage: Callable[[str], Non
         return
     stage("engine")
     result = run_scenario(scenario, on_stage=stage)
-    folder = write_report(result, options.out, options.formats, on_format=stage)
+    folder = write_report(
+        result, options.out, options.formats, on_format=stage, on_step=_step_told(stage)
+    )
     written(outcome, scenario, len(result.tables), folder, [str(f) for f in result.failed_studies])
+
+
+def _step_told(stage: Callable[[str], None]) -> Callable[[str, str], None]:
+    """A format's step, as the progress shows it: ``pdf: figures``."""
+    return lambda fmt, step: stage(f"{fmt}: {step}")
 
 
 def run_batch(

@@ -247,17 +247,17 @@ class Flights:
 
 
 def export_files(
-    result, fmt: str, context: dict, dest: Path, debug: bool, label: str, on_format=None
+    result, fmt: str, context: dict, dest: Path, debug: bool, label: str, on_step=None
 ):
     """One format's files of a run built into ``dest`` (a :class:`Built` naming them, without
-    their bytes), or a :class:`Failed` (the run's, or this export's); ``on_format`` as
-    :func:`~roadload.report.build_files`'s."""
+    their bytes), or a :class:`Failed` (the run's, or this export's); ``on_step`` as
+    :func:`~roadload.report.write_report`'s."""
     if isinstance(result, Failed):
         return result
     start = time.perf_counter()
     try:
         BY_NAME[fmt].run_in_one_process()  # the pool's (or cluster's) workers are the parallelism
-        names = build_files(result, dest, [fmt], context, on_format)[fmt]
+        names = build_files(result, dest, [fmt], context, on_step=on_step)[fmt]
     except Exception as exc:
         return Failed(error_lines(label, exc, debug))
     failures = [str(f) for f in result.failed_studies]
@@ -334,11 +334,11 @@ def step_file(dest: Path) -> Path:
     return dest.with_name(f"{dest.name}.step")
 
 
-def _write_step(path: Path, step: str) -> None:
+def _write_step(path: Path, fmt: str, step: str) -> None:
     """Progress only: a step that cannot be written fails nothing (the files are what count)."""
     tmp = path.with_name(f".{path.name}.tmp")
     with contextlib.suppress(OSError):
-        tmp.write_text(step, encoding="utf-8")
+        tmp.write_text(f"{fmt}: {step}", encoding="utf-8")
         os.replace(tmp, path)  # the reader sees the last step whole, or none
 
 

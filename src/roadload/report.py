@@ -114,6 +114,7 @@ def write_report(
     out_root: str | Path,
     formats: str | Sequence[str] = FORMATS,
     on_format: Callable[[str], None] | None = None,
+    on_step: Callable[[str, str], None] | None = None,
 ) -> Path:
     """Write the chosen formats for a scenario; returns the scenario's folder.
 
@@ -121,14 +122,16 @@ def write_report(
     wrote; the formats not asked for keep their files; everything is built in a
     hidden staging folder and moved into place only when every exporter has
     succeeded, so a failure or a kill leaves the folder as it was or complete.
-    ``on_format`` is told of each format as its writing starts (for progress).
+    ``on_format`` is told of each format as its writing starts, ``on_step`` of each
+    step of a format that has steps, as ``(format, step)``: ``("pdf", "figures")``
+    (for progress; :attr:`~roadload.formats.OutputFormat.steps`).
     """
     formats = normalise_formats(formats)
     context = report_context(result)
     with open_report_folder(result.scenario, out_root) as folder:
         context["stale"] = folder.stale(formats, context["inputs"], context["version"])
         with folder.stage() as stage:
-            produced = build_files(result, stage, formats, context, on_format)
+            produced = build_files(result, stage, formats, context, on_format, on_step)
             commit_files(folder, stage, produced, context, formats)
     return folder.target
 
@@ -139,31 +142,27 @@ def open_report_folder(scenario: Scenario, out_root: str | Path):
     return open_folder(target_folder(out_root, scenario.id), scenario.id, scenario.input_files)
 
 
-def _tell_step(on_format: Callable[[str], None], fmt: str, step: str) -> None:
-    on_format(f"{fmt}: {step}")
-
-
 def build_files(
     result: ScenarioResult,
     dest: Path,
     formats: Sequence[str],
     context: dict,
     on_format: Callable[[str], None] | None = None,
+    on_step: Callable[[str, str], None] | None = None,
 ) -> dict[str, list[str]]:
     """Run each format's exporter into the folder ``dest``; the relative names each wrote.
 
     ``context`` is :func:`report_context`'s, with ``stale`` from the report folder.
-    ``on_format`` is told of each format as it starts, then of each of its steps
-    (:attr:`~roadload.formats.OutputFormat.steps`) as ``"pdf: figures"``.
+    ``on_format`` and ``on_step`` as :func:`write_report`'s.
     """
     produced: dict[str, list[str]] = {}
     for fmt in formats:
         spec = BY_NAME[fmt]
-        told = {}
         if on_format is not None:
             on_format(fmt)
-            if spec.steps:
-                told["on_step"] = functools.partial(_tell_step, on_format, fmt)
+        told = {}
+        if spec.steps and on_step is not None:
+            told["on_step"] = functools.partial(on_step, fmt)
         before = _files_below(dest)
         spec.writer_function()(result, dest, context, **told)
         produced[fmt] = sorted(_files_below(dest) - before)

@@ -30,7 +30,7 @@ from pydantic import TypeAdapter, ValidationError
 
 from . import cycles as cyc
 from .errors import InputFileError, ScenarioError, UnknownResultError
-from .inputs import is_inside, read_text
+from .inputs import SPREADSHEETS_NOT_READ, is_inside, read_text
 from .naming import output_key
 from .plausibility import scenario_warnings
 from .problems import InputWarning, StudyFailure
@@ -223,8 +223,9 @@ def _resolve_inheritance(raw_vehicles: list, path: Path | None) -> list:
     return [resolve(i, v, (str(v.get("id")),)) for i, v in enumerate(raw_vehicles)]
 
 
-CYCLE_FILE_SUFFIXES = (".csv", ".xlsx", ".xlsm", ".xls")
-"""Names a cycle entry reads as a file (the reader refuses .xlsm and .xls with a hint)."""
+CYCLE_FILE_SUFFIXES = (".csv", ".xlsx", *SPREADSHEETS_NOT_READ)
+"""Names a cycle entry reads as a file (the reader refuses the spreadsheet formats it does
+not read, :data:`~roadload.inputs.SPREADSHEETS_NOT_READ`, saying what to save them as)."""
 
 
 def user_cycle_title(file_name: str, sheet: str | None = None) -> str:

@@ -13,15 +13,16 @@ _NO_ROTATION = re.compile(r"^rotate\(-?0(?: [-0-9.e]+ [-0-9.e]+)?\)$")
 _DECLARATION = re.compile(r"\s*([a-z-]+)\s*:\s*([^;]+?)\s*(?:;|$)")
 _UNIVERSAL_RULE = re.compile(r"\s*\*\s*\{([^{}]*)\}\s*")
 _NUMBER = r"-?[0-9]+(?:\.[0-9]*)?(?:e[-+]?[0-9]+)?"
-_STRAIGHT = re.compile(rf"^\s*(?:[ML]\s+{_NUMBER}\s+{_NUMBER}\s*)+$")
+_STRAIGHT = re.compile(rf"^\s*M\s+{_NUMBER}\s+{_NUMBER}\s*(?:[ML]\s+{_NUMBER}\s+{_NUMBER}\s*)*$")
 """A path of straight segments only, in absolute coordinates (matplotlib writes ``M x y L x y``)."""
 _POINT = re.compile(rf"([ML])\s+({_NUMBER})\s+({_NUMBER})")
 _SEGMENTS = re.compile(rf"^\s*(?:M\s+{_NUMBER}\s+{_NUMBER}\s+L\s+{_NUMBER}\s+{_NUMBER}\s*)+$")
 """Subpaths of one segment each: nothing to fill (a tick mark, whose fill is left as it is)."""
-_CHANGES_A_STROKE = re.compile(r"opacity|dasharray|marker|filter|mask")
+_CHANGES_A_STROKE = re.compile(r"opacity|dasharray|marker|filter|mask|blend")
 """Where two strokes painted one after the other differ from one path of both: a
-partly transparent stroke darkens where two overlap, a dash restarts, a marker or
-a filter is per element."""
+partly transparent stroke darkens where two overlap, a dash restarts, a marker, a
+filter or a blend is per element (and a gradient or pattern stroke, ``url(...)``,
+spans the element's box)."""
 
 
 def _plain_names(root: ET.Element) -> None:
@@ -167,6 +168,7 @@ def _plain_stroke(el: ET.Element) -> bool:
             or ("fill" not in declared and "fill" not in el.attrib and _SEGMENTS.match(el.get("d")))
         )
         and not any(_CHANGES_A_STROKE.search(k) for k in (*el.attrib, *declared))
+        and "url(" not in declared.get("stroke", el.get("stroke", ""))
     )
 
 
@@ -199,40 +201,48 @@ def _merge_axis_strokes(root: ET.Element) -> None:
     its gridline (a path clipped to the axes), its mark (a ``<use>`` of one
     marker path) and its label; WeasyPrint then styles, clips and paints each
     line on its own. The gridlines of the same style become one path with a
-    subpath each, where the first one was, and the marks of the same style one
-    path where the first mark was. Opaque straight strokes (:func:`_plain_stroke`)
-    paint the same as one path or as several; and what a merged line now
-    precedes is another tick's: its gridline lies inside the axes, its mark
-    and label outside, beyond the mark. So every pixel is the same (the
-    report's pages are compared pixel by pixel at 300 dpi in the tests).
+    subpath each, where the first one (in document order) was, and the marks of
+    the same style one path where the first mark was; only lines whose groups
+    up to the axis's say nothing but an id are merged (a group's transform,
+    clip or style would be lost). Opaque straight strokes (:func:`_plain_stroke`)
+    paint the same as one path or as several, and what a merged line now
+    precedes is another tick's: its gridline lies inside the axes, its mark and
+    label outside, beyond the mark. That holds for tick labels outside the axes,
+    matplotlib's default and every figure of the report (whose pages are
+    compared pixel by pixel at 300 dpi in the tests); a figure with its labels
+    inside (a negative pad, polar axes) must not be drawn through this.
     """
     paths = {el.get("id"): el for el in root.iter("path") if el.get("id")}
     for axis in root.iter("g"):
-        if not axis.get("id", "").startswith("matplotlib.axis_"):
-            continue
-        first: dict[tuple, ET.Element] = {}
-        for parent in list(axis.iter()):
-            for i, el in enumerate(list(parent)):
-                if el.tag == "use":
-                    mark = _tick_mark(el, paths)
-                    if mark is None:
-                        continue
-                    key = ("mark", mark.get("style"))
-                    if key not in first:
-                        mark.tail = el.tail
-                        parent.remove(el)
-                        parent.insert(i, mark)
-                        first[key] = mark
-                        continue
-                    first[key].set("d", _joined(first[key].get("d"), mark.get("d")))
-                    parent.remove(el)
-                elif _plain_stroke(el) and "clip-path" in el.attrib:
-                    key = ("grid", *sorted((k, v) for k, v in el.attrib.items() if k != "d"))
-                    if key not in first:
-                        first[key] = el
-                        continue
-                    first[key].set("d", _joined(first[key].get("d"), el.get("d")))
-                    parent.remove(el)
+        if axis.get("id", "").startswith("matplotlib.axis_"):
+            _merge_under(axis, paths, {})
+
+
+def _merge_under(parent: ET.Element, paths: dict, first: dict[tuple, ET.Element]) -> None:
+    """:func:`_merge_axis_strokes` below ``parent``, in document order; ``first`` holds
+    the merged path of each kind of line met so far."""
+    for el in list(parent):
+        if el.tag == "g" and set(el.attrib) <= {"id"}:
+            _merge_under(el, paths, first)
+        elif el.tag == "use":
+            mark = _tick_mark(el, paths)
+            if mark is None:
+                continue
+            key = ("mark", mark.get("style"))
+            if key in first:
+                first[key].set("d", _joined(first[key].get("d"), mark.get("d")))
+            else:
+                mark.tail = el.tail
+                parent.insert(list(parent).index(el), mark)
+                first[key] = mark
+            parent.remove(el)
+        elif _plain_stroke(el) and "clip-path" in el.attrib:
+            key = ("grid", *sorted((k, v) for k, v in el.attrib.items() if k != "d"))
+            if key not in first:
+                first[key] = el
+                continue
+            first[key].set("d", _joined(first[key].get("d"), el.get("d")))
+            parent.remove(el)
 
 
 def _merge_neighbour_strokes(parent: ET.Element) -> None:
@@ -253,6 +263,20 @@ def _merge_neighbour_strokes(parent: ET.Element) -> None:
             continue
         kept.append(child)
     parent[:] = kept
+
+
+_NOT_PAINTED = {"defs", "clipPath", "mask", "pattern", "marker", "symbol"}
+"""Containers whose children are not painted where they stand (a clip path's are
+filled, whatever their fill): no merging inside."""
+
+
+def _merge_painted(parent: ET.Element) -> None:
+    """:func:`_merge_neighbour_strokes` in every painted container."""
+    if parent.tag in _NOT_PAINTED:
+        return
+    _merge_neighbour_strokes(parent)
+    for child in parent:
+        _merge_painted(child)
 
 
 def compact_svg(svg: str) -> str:
@@ -291,8 +315,7 @@ def compact_svg(svg: str) -> str:
         parent[:] = children
 
     flatten(root)
-    for parent in list(root.iter()):
-        _merge_neighbour_strokes(parent)
+    _merge_painted(root)
     for text in root.iter("text"):
         glyphs = list(text)
         if glyphs and all(g.tag == "tspan" and "x" in g.attrib for g in glyphs):
