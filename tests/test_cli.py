@@ -203,7 +203,7 @@ def test_exit_status_3_when_every_scenario_is_written_but_a_study_failed(tmp_pat
 def test_ctrl_c_exits_130_without_a_traceback_or_a_partial_file(tmp_path, write, monkeypatch):
     import roadload.batch
 
-    def interrupted(result, out, formats, on_format=None):
+    def interrupted(result, out, formats, **progress):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(roadload.batch, "write_report", interrupted)
