@@ -184,6 +184,45 @@ def test_a_worker_killed_mid_batch_loses_no_scenario(tmp_path, monkeypatch):
         assert tree(out / f.stem) == tree(tmp_path / "j1" / f.stem), f
 
 
+def test_a_pool_that_breaks_between_a_look_and_a_submit_loses_nothing(tmp_path, monkeypatch):
+    """A worker that dies after the pool was last looked at makes the next submit raise
+    BrokenProcessPool (seen once in a full run: a traceback, exit 1). The task counts as
+    lost with the worker: the pool is replaced, the scenario built again, the folder the
+    same as a serial run's."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    from roadload import flights
+
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    path = tmp_path / "one.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]"))
+    formats = ("csv", "pdf")
+    (serial,) = run_batch([path], BatchOptions(out=tmp_path / "j1", formats=formats), jobs=1)
+    new_pool, raised = flights.LocalFlights._new_pool, []
+
+    def breaking_pool(self):
+        pool = new_pool(self)
+        submit = pool.submit
+
+        def submit_once_broken(fn, *args):
+            if fn is flights._export_task and not raised:
+                raised.append(fn)
+                raise BrokenProcessPool("a worker died just now")
+            return submit(fn, *args)
+
+        pool.submit = submit_once_broken
+        return pool
+
+    monkeypatch.setattr(flights.LocalFlights, "_new_pool", breaking_pool)
+    (pooled,) = run_batch([path], BatchOptions(out=tmp_path / "j2", formats=formats), jobs=2)
+    assert raised and serial.ok and pooled.ok, pooled.lines
+    assert [text for _, text in pooled.lines] == [
+        f"warning: {path}: a worker process of the pool ended (killed, or out of memory?) "
+        "while this scenario was in flight; built again"
+    ]
+    assert tree(tmp_path / "j2" / "test") == tree(tmp_path / "j1" / "test")
+
+
 def test_a_serial_run_tells_its_stages_studies_included(tmp_path):
     sweep = "studies:\n  - {id: m, kind: sweep, field: mass_kg, values: [1000, 1100]}\n"
     path = tmp_path / "s.yaml"

@@ -14,7 +14,7 @@ import tempfile
 import threading
 import time
 from collections.abc import Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -74,7 +74,14 @@ class Flight:
     def ready(self) -> bool:
         if self.failed is not None:
             return True
-        return bool(self.exports) and all(f.done() for f in self.exports)
+        # a task lost with a dead worker is done, but is to be built again, not committed
+        exports = self.exports
+        return bool(exports) and all(f.done() and not _broken(f) for f in exports)
+
+    def lost_tasks(self) -> bool:
+        """Whether a task of the scenario was lost with a dead worker (and it may run again)."""
+        tasks = [t for t in (self.run, *self.exports) if t is not None]
+        return self.failed is None and any(_broken(t) for t in tasks)
 
 
 class Flights:
@@ -344,8 +351,9 @@ def _write_step(path: Path, fmt: str, step: str) -> None:
 
 def _broken(future) -> bool:
     """Whether a task was lost because its pool broke (a worker process died): it ended with
-    BrokenProcessPool, or was cancelled when the broken pool was shut down."""
-    if not future.done():
+    BrokenProcessPool, or was cancelled when the broken pool was shut down. A cluster's
+    futures (not a local pool's) are never: its tasks are retried by the scheduler."""
+    if not isinstance(future, Future) or not future.done():
         return False
     return future.cancelled() or isinstance(future.exception(), BrokenProcessPool)
 
@@ -402,8 +410,19 @@ class LocalFlights(Flights):
     def submit(self, flight: Flight) -> None:
         label = str(flight.outcome.path)
         args = (flight.scenario, label, self.environment, self.options.debug)
-        flight.run = self.pool.submit(_run_task, *args)
+        flight.run = self._submit(_run_task, *args)
         flight.exports = []
+
+    def _submit(self, fn, *args) -> Future:
+        """``pool.submit``; a pool that broke since the last look (a worker died just now)
+        gives a task that failed as the broken pool's others did, so the next wait
+        replaces the pool and submits it again, as any task lost with the worker."""
+        try:
+            return self.pool.submit(fn, *args)
+        except BrokenProcessPool as exc:
+            lost: Future = Future()
+            lost.set_exception(exc)
+            return lost
 
     def wait(self) -> None:
         if self.interrupted:
@@ -417,13 +436,15 @@ class LocalFlights(Flights):
         futures = running + [e for f in self.flying.values() for e in f.exports if not e.done()]
         if futures:
             wait(futures, timeout=0.2, return_when=FIRST_COMPLETED)
-        if any(_broken(f) for f in futures):
+        if any(f.lost_tasks() for f in self.flying.values()):
             self._restart()
             return
         for i, flight in self.flying.items():
             if flight.run.done() and not flight.exports and flight.failed is None:
                 self._export(i, flight)
             self._show_formats(i, flight)
+        if any(f.lost_tasks() for f in self.flying.values()):
+            self._restart()  # a submit just now found the pool broken (_submit)
 
     def _restart(self) -> None:
         """A worker died (killed, or out of memory) and the pool with it: a new pool, and
@@ -492,7 +513,7 @@ class LocalFlights(Flights):
             step_file(dest).unlink(missing_ok=True)
             dest.mkdir()
             args = (result, fmt, flight.context, str(dest), self.environment, debug, label)
-            submitted[fmt] = self.pool.submit(_export_task, *args)
+            submitted[fmt] = self._submit(_export_task, *args)
         flight.exports = [submitted[fmt] for fmt in formats]
 
     def place(self, flight: Flight, stage: Path, fmt: str, built: Built) -> list[str]:
