@@ -326,3 +326,21 @@ def test_help_documents_the_exit_statuses_and_the_folder_rule():
         "--debug",
     ):
         assert phrase in text, phrase
+
+
+def test_a_character_no_font_has_fails_the_pdf_by_name_and_the_others_are_written(tmp_path, write):
+    # U+10FFFD, a private-use character of the last plane: no installed font draws it
+    # (the message shows it escaped, as repr does a character that does not print)
+    odd = write("odd.yaml", scenario_yaml().replace("name: Reference car", "name: Car \U0010fffd"))
+    good = write("good.yaml", scenario_yaml().replace("scenario: test", "scenario: good"))
+    result = run(odd, good, "--out", tmp_path / "out", "--format", "pdf", "-q", "-j", "1")
+    assert result.exit_code == 1
+    assert result.stderr == (
+        f"error: {odd}: the PDF was not written: WeasyPrint could not lay the report out as "
+        "built: no font on this machine has the character '\\U0010fffd' (U+10FFFD), which "
+        "would print as a box: install a font that has it (the Noto fonts cover most "
+        "scripts) or leave it out of the scenario's names and texts\n"
+        "1 of 2 scenario(s) failed\n"
+    )
+    assert [p.name for p in (tmp_path / "out").iterdir()] == ["good"]
+    assert (tmp_path / "out" / "good" / "good.pdf").is_file()

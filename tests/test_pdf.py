@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import dataclasses
 import io
+import logging
 import os
 import re
 import subprocess
 import sys
+import threading
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -26,6 +28,7 @@ import pytest
 import roadload
 from _problem_scenario import ONLY_FAILING, STALE, problem_result
 from conftest import scenario_yaml
+from roadload.errors import ExportError
 from roadload.exporters import pdf as pdf_exporter
 from roadload.exporters.pdf import studies as pdf_studies
 from roadload.report import report_context, write_report
@@ -540,3 +543,52 @@ def test_a_sweep_says_which_vehicles_it_skipped(tmp_path, monkeypatch):
         "Skipped Reference car (Table 1): its rolling_resistance model is 'speed_linear', "
         "which has no mu_s; rl: it gives road_load coefficients instead"
     ) in words
+
+
+# -- what WeasyPrint could not draw --------------------------------------------------
+
+
+def _html_with(body: str) -> str:
+    return f'<!DOCTYPE html><html lang="en"><head><title>t</title></head><body>{body}</body></html>'
+
+
+def test_a_figure_weasyprint_cannot_draw_fails_the_pdf_by_its_name():
+    # WeasyPrint logs a figure it cannot paint and writes the page without it
+    broken = pdf_exporter.render.svg_uri("<svg xmlns='http://www.w3.org/2000/svg'><path d=")
+    html = _html_with(f'<p>text</p><img src="{broken}" alt="Figure 3">')
+    with pytest.raises(ExportError) as exc:
+        pdf_exporter.html_to_pdf(html, [], BUILT)
+    assert str(exc.value) == (
+        "<scenario>: the PDF was not written: WeasyPrint could not lay the report out as "
+        "built: Failed to load image at 'Figure 3': "
+    )
+
+
+def test_a_link_with_no_target_fails_the_pdf():
+    with pytest.raises(ExportError, match=r"built: No anchor #nowhere for internal URI reference$"):
+        pdf_exporter.html_to_pdf(_html_with('<a href="#nowhere">see</a>'), [], BUILT, "x.yaml")
+
+
+def test_only_the_font_subsetter_notice_passes_and_only_this_threads_records_count():
+    logger = logging.getLogger("weasyprint")
+    level, handlers = logger.level, list(logger.handlers)
+    logger.setLevel(logging.ERROR)  # a caller that silenced WeasyPrint's warnings
+    try:
+        with pdf_exporter.render._layout_problems() as problems:
+            logger.warning("Using fontTools instead of HarfBuzz-Subset for font %r.", "DejaVu")
+            logger.warning(
+                '.notdef glyph rendered for Unicode string unsupported by fonts: "%s" (U+%04X)',
+                *("\u30d7", 0x30D7),
+            )
+            other = threading.Thread(target=logger.error, args=("another document's image",))
+            other.start()
+            other.join()
+            logger.info("Step 5 - Creating layout")
+        assert problems == [
+            "no font on this machine has the character '\u30d7' (U+30D7), which would print as a "
+            "box: install a font that has it (the Noto fonts cover most scripts) or leave it out "
+            "of the scenario's names and texts"
+        ]
+        assert (logger.level, logger.handlers) == (logging.ERROR, handlers)
+    finally:
+        logger.setLevel(level)

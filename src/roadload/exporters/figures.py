@@ -45,6 +45,7 @@ import hashlib
 import io
 import pickle
 import re
+import warnings
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -604,9 +605,17 @@ def figure_functions() -> dict[str, Callable[[dict], str]]:
 
 
 def draw(job: tuple[str, dict]) -> str:
-    """Draw one job ``(figure name, data)`` to SVG text."""
+    """Draw one job ``(figure name, data)`` to SVG text.
+
+    matplotlib warns (on stderr, which the library does not write to) when its font
+    lacks a character of a label: the SVG names the character all the same, and the
+    PDF, which draws the text with the system's fonts, fails with the character's
+    name if none of them has it (:func:`~roadload.exporters.pdf.render.html_to_pdf`).
+    """
     name, data = job
-    return figure_functions()[name](data)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", r"Glyph \d+ .* missing from font", UserWarning)
+        return figure_functions()[name](data)
 
 
 def draw_all(jobs: Sequence[tuple[str, dict]], workers: int = 1) -> list[str]:

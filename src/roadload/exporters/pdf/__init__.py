@@ -12,7 +12,8 @@ package:
 - :mod:`.numbering`: the one place that numbers sections, anchors, tables and
   figures, in reading order;
 - :mod:`.render`: the embedded files with their roles, jinja2 (autoescape on,
-  undefined variables are errors) and WeasyPrint;
+  undefined variables are errors) and WeasyPrint, whose every warning about what
+  it could not draw fails the PDF;
 - :mod:`.format`: how numbers, symbols and units are printed.
 
 :func:`build_pdf` times its three steps: the **figures** (:func:`document`
@@ -82,7 +83,8 @@ def build_pdf(
     html = render_html(report)
     t2 = time.perf_counter()
     tell("layout")
-    pdf = html_to_pdf(html, embedded, context["build_time"])
+    where = str(result.scenario.path) if result.scenario.path else "<scenario>"
+    pdf = html_to_pdf(html, embedded, context["build_time"], where)
     t3 = time.perf_counter()
     if timings is not None:
         timings.update(figures=t1 - t0, templating=t2 - t1, weasyprint=t3 - t2, total=t3 - t0)

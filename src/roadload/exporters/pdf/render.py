@@ -9,8 +9,14 @@ the file's position in the list of inputs.
 from __future__ import annotations
 
 import base64
+import contextlib
 import hashlib
+import html as html_lib
 import io
+import logging
+import re
+import threading
+from collections.abc import Iterator
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -18,6 +24,7 @@ from pathlib import Path
 import jinja2
 
 from ... import resources
+from ...errors import ExportError
 from ...naming import safe_name
 from ...run import ScenarioResult
 from ..tables import csv_text
@@ -129,8 +136,15 @@ def render_html(report: Report) -> str:
     return environment().get_template("report.html").render(report.variables())
 
 
-def html_to_pdf(html: str, embedded: list[Embedded], build_time: datetime) -> bytes:
-    """Lay out the HTML with WeasyPrint and write PDF/A-3b with the files embedded."""
+def html_to_pdf(
+    html: str, embedded: list[Embedded], build_time: datetime, where: str = "<scenario>"
+) -> bytes:
+    """Lay out the HTML with WeasyPrint and write PDF/A-3b with the files embedded.
+
+    Raises :class:`ExportError`, its message starting with ``where`` (the scenario
+    file), if WeasyPrint reports that the PDF would not show what the HTML holds
+    (:data:`LAYOUT_NOTICES_OK` lists what it may report).
+    """
     import weasyprint
 
     when = build_time.astimezone(UTC).replace(tzinfo=None)
@@ -146,7 +160,81 @@ def html_to_pdf(html: str, embedded: list[Embedded], build_time: datetime) -> by
         for e in embedded
     ]
     doc = weasyprint.HTML(string=html, base_url=str(resources.data_dir("templates")))
-    return doc.write_pdf(pdf_variant=PDF_VARIANT, attachments=files, finisher=_unique_af)
+    with _layout_problems() as problems:
+        pdf = doc.write_pdf(pdf_variant=PDF_VARIANT, attachments=files, finisher=_unique_af)
+    if problems:
+        shown = list(
+            dict.fromkeys(_DATA_URI.sub(lambda m: _image_named(m[1], html), p) for p in problems)
+        )
+        more = f"; and {len(shown) - 5} more" if len(shown) > 5 else ""
+        raise ExportError(
+            f"{where}: the PDF was not written: WeasyPrint could not lay the report out as "
+            "built: " + "; ".join(shown[:5]) + more
+        )
+    return pdf
+
+
+_DATA_URI = re.compile(r"'?(data:[^\s'\"]+)'?")
+_ALT = re.compile(r'\balt="([^"]*)"')
+
+
+def _image_named(uri: str, html: str) -> str:
+    """An image of the HTML by its alt text (a figure's data: URI is its whole SVG)."""
+    at = html.find(uri)
+    start = html.rfind("<img", 0, at)
+    alt = _ALT.search(html, start, html.find(">", at)) if at >= 0 and start >= 0 else None
+    return repr(html_lib.unescape(alt[1])) if alt else "(an embedded image)"
+
+
+LAYOUT_NOTICES_OK = frozenset(
+    {
+        # which library subsets the embedded fonts: the pages are the same either way
+        "Using fontTools instead of HarfBuzz-Subset for font",
+    }
+)
+"""The starts of the WeasyPrint warnings that do not fail a PDF. Every other warning or
+error WeasyPrint logs while writing one (an image or figure it could not draw, a file
+it could not attach, a link with no target, a character no font has, a style it
+dropped) means the PDF would not show what the report built, and fails it."""
+
+
+@contextlib.contextmanager
+def _layout_problems() -> Iterator[list[str]]:
+    """The warnings and errors WeasyPrint logs in this thread while the block runs.
+
+    WeasyPrint reports what it cannot draw to its logger and goes on: with no
+    handler configured, a figure it failed to paint would leave a blank space in
+    a PDF that looks complete. Its logger is lowered to WARNING for the block if
+    it was set higher, and restored after.
+    """
+    problems: list[str] = []
+    thread = threading.get_ident()
+
+    class _Collect(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            if record.thread != thread or str(record.msg).startswith(tuple(LAYOUT_NOTICES_OK)):
+                return
+            if str(record.msg).startswith(".notdef glyph") and len(record.args or ()) == 2:
+                char, code = record.args
+                problems.append(
+                    f"no font on this machine has the character {char!r} (U+{code:04X}), which "
+                    "would print as a box: install a font that has it (the Noto fonts cover "
+                    "most scripts) or leave it out of the scenario's names and texts"
+                )
+                return
+            problems.append(record.getMessage())
+
+    logger = logging.getLogger("weasyprint")
+    handler = _Collect(logging.WARNING)
+    level = logger.level
+    if logger.getEffectiveLevel() > logging.WARNING:
+        logger.setLevel(logging.WARNING)
+    logger.addHandler(handler)
+    try:
+        yield problems
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(level)
 
 
 def _unique_af(document, pdf) -> None:
