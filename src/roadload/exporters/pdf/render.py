@@ -28,6 +28,7 @@ from ...errors import ExportError
 from ...naming import safe_name
 from ...run import ScenarioResult
 from ..tables import csv_text
+from . import svg_text
 from .context import AttachmentInfo, Report
 
 PDF_VARIANT = "pdf/a-3b"
@@ -160,7 +161,7 @@ def html_to_pdf(
         for e in embedded
     ]
     doc = weasyprint.HTML(string=html, base_url=str(resources.data_dir("templates")))
-    with _layout_problems() as problems:
+    with _layout_problems() as problems, svg_text.whole_runs():
         pdf = doc.write_pdf(pdf_variant=PDF_VARIANT, attachments=files, finisher=_unique_af)
     if problems:
         shown = list(

@@ -1,0 +1,206 @@
+"""WeasyPrint's SVG text, laid out a run at a time where that places the same glyphs.
+
+WeasyPrint 70 draws every character of an SVG ``<text>`` or ``<tspan>`` as a
+Pango layout of its own (``weasyprint/svg/text.py``), so that each can take
+its own ``x``, ``y``, ``dx``, ``dy`` or ``rotate`` value. The figures'
+text (tick labels, axis labels, annotations, mathtext runs; 16,000 characters
+in the five shipped paper scenarios) has one position per element, and
+painting it was the largest part of WeasyPrint's time. :func:`text` lays such
+an element out once and draws it as one run, which is what a browser does
+with it and what matplotlib measured (with the font's kerning) when it placed
+it; every other element (a list of positions, a rotation, letter spacing,
+``textLength``, a ``textPath``, an empty element) is drawn by WeasyPrint's
+own function, unchanged.
+
+The replacement is installed only while roadload writes a PDF
+(:func:`whole_runs`), and only into the WeasyPrint whose drawing code it was
+written against: :data:`WRITTEN_FOR` holds the SHA-256 of the source of
+``weasyprint.svg.text.text`` and of ``SVG.draw_node`` (which recognises text
+nodes by that function). With any other version WeasyPrint draws the text
+itself, as before: slower, and the same page.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import hashlib
+import importlib
+import inspect
+import threading
+from collections.abc import Iterator
+from math import inf
+
+WRITTEN_FOR = {
+    "weasyprint.svg.text.text": "67a30c3e181b4a80",
+    "weasyprint.svg.SVG.draw_node": "5e24443a435c491e",
+}
+"""The first 16 hex digits of the SHA-256 of the source this module follows (WeasyPrint 70.0)."""
+
+_TAGS = frozenset({"text", "tspan"})
+_PER_CHARACTER = ("dx", "dy", "rotate")
+_LOCK = threading.Lock()
+_installed = 0
+
+
+def _source_hash(obj) -> str:
+    return hashlib.sha256(inspect.getsource(obj).encode()).hexdigest()[:16]
+
+
+@functools.cache
+def applies() -> bool:
+    """Whether the installed WeasyPrint's text drawing is the one :func:`text` follows."""
+    try:
+        svg = importlib.import_module("weasyprint.svg")
+        stock = importlib.import_module("weasyprint.svg.text")
+        found = {
+            "weasyprint.svg.text.text": _source_hash(stock.text),
+            "weasyprint.svg.SVG.draw_node": _source_hash(svg.SVG.draw_node),
+        }
+    except (ImportError, AttributeError, OSError, TypeError):
+        return False
+    return found == WRITTEN_FOR
+
+
+def _one_position(node, name: str) -> bool:
+    """The attribute is absent or holds a single value (not a list, one per character)."""
+    value = node.attrib.get(name)
+    return value is None or len(value.replace(",", " ").split()) <= 1
+
+
+def _whole_run(svg, node, font_size) -> bool:
+    """The element places its characters one after the other from one position."""
+    return (
+        node.tag in _TAGS
+        and bool(node.text)
+        and not any(k in node.attrib for k in _PER_CHARACTER)
+        and _one_position(node, "x")
+        and _one_position(node, "y")
+        and not svg.length(node.get("letter-spacing"), font_size)
+        and not svg.length(node.get("textLength"), font_size)
+    )
+
+
+def text(svg, node, font_size):
+    """Draw a text node: as one run (:func:`_whole_run`), else as WeasyPrint does.
+
+    The run's style, position, vertical alignment, bounding box and the cursor
+    left for the next node are computed as ``weasyprint.svg.text.text``
+    computes them for the first character and carries them to the last; the
+    only difference is that the characters are shaped together.
+    """
+    stock = importlib.import_module("weasyprint.svg.text")
+    if not _whole_run(svg, node, font_size):
+        return stock.text(svg, node, font_size)
+
+    from weasyprint.css.properties import INITIAL_VALUES
+    from weasyprint.draw.text import draw_emojis, draw_first_line
+    from weasyprint.matrix import Matrix
+    from weasyprint.svg.bounding_box import extend_bounding_box
+    from weasyprint.svg.utils import size
+    from weasyprint.text.line_break import split_first_line
+
+    style = stock.Style()
+    style.update(INITIAL_VALUES)
+    style.font_config = svg.font_config
+    style["font_family"] = [
+        font.strip("\"'") for font in node.get("font-family", "sans-serif").split(",")
+    ]
+    style["font_style"] = node.get("font-style", "normal")
+    style["font_weight"] = node.get("font-weight", 400)
+    style["font_size"] = font_size
+    if node.get("direction") in ("ltr", "rtl"):
+        style["direction"] = node.get("direction")
+    if style["font_weight"] == "normal":
+        style["font_weight"] = 400
+    elif style["font_weight"] == "bold":
+        style["font_weight"] = 700
+    else:
+        try:
+            style["font_weight"] = int(style["font_weight"])
+        except ValueError:
+            style["font_weight"] = 400
+
+    layout, _, _, width, height, baseline = split_first_line(node.text, style, svg.context, inf, 0)
+    x = size(node.attrib["x"], font_size, svg.inner_width) if "x" in node.attrib else None
+    y = size(node.attrib["y"], font_size, svg.inner_height) if "y" in node.attrib else None
+
+    ascent, descent = font_size * 0.8, font_size * 0.2
+    y_align = 0
+    display_anchor = node.get("display-anchor")
+    alignment_baseline = node.get("dominant-baseline", node.get("alignment-baseline"))
+    if display_anchor == "middle":
+        y_align = -height / 2
+    elif display_anchor == "top":
+        pass
+    elif display_anchor == "bottom":
+        y_align = -height
+    elif alignment_baseline in ("central", "middle"):
+        y_align = (ascent + descent) / 2 - descent
+    elif alignment_baseline in ("text-before-edge", "before_edge", "top", "hanging", "text-top"):
+        y_align = ascent
+    elif alignment_baseline in ("text-after-edge", "after_edge", "bottom", "text-bottom"):
+        y_align = -descent
+
+    # the first character's position, as WeasyPrint's loop takes it (a zero x or y
+    # does not reset the offset there either)
+    if x:
+        svg.cursor_d_position[0] = 0
+    if y:
+        svg.cursor_d_position[1] = 0
+    x = svg.cursor_position[0] if x is None else x
+    y = svg.cursor_position[1] if y is None else y
+    svg.cursor_position = x + width, y
+    x_position = x + svg.cursor_d_position[0]
+    y_position = y + svg.cursor_d_position[1] + y_align
+    points = (
+        (x_position, y_position - baseline),
+        (x_position + width, y_position - baseline + height),
+    )
+    node.text_bounding_box = extend_bounding_box(node.text_bounding_box, points)
+
+    svg.stream.push_state()
+    fill, stroke = svg.set_graphical_state(node, font_size)
+    svg.stream.begin_text()
+    layout.reactivate(style)
+    svg.fill_stroke(fill, stroke, text=True)
+    box = stock.TextBox(layout, style)
+    box.baseline = baseline
+    matrix = Matrix(a=1, d=-1, e=x_position, f=y_position)
+    emojis = draw_first_line(svg.stream, box, "none", "none", matrix)
+    svg.stream.end_text()
+    svg.stream.pop_state()
+    draw_emojis(svg.stream, style, x, y, emojis)
+
+
+@contextlib.contextmanager
+def whole_runs() -> Iterator[bool]:
+    """While the block runs, WeasyPrint draws SVG text with :func:`text`; yields whether
+    it does (False with a WeasyPrint other than :data:`WRITTEN_FOR`'s).
+
+    ``draw_node`` dispatches on ``TAGS`` and tells text nodes by comparing with the
+    module's ``text``: both are replaced, and restored when the last block ends.
+    """
+    global _installed
+    if not applies():
+        yield False
+        return
+    svg = importlib.import_module("weasyprint.svg")
+    stock = importlib.import_module("weasyprint.svg.text").text
+    with _LOCK:
+        _installed += 1
+        if _installed == 1:
+            svg.text = text
+            for tag, draw in list(svg.TAGS.items()):
+                if draw is stock:
+                    svg.TAGS[tag] = text
+    try:
+        yield True
+    finally:
+        with _LOCK:
+            _installed -= 1
+            if _installed == 0:
+                svg.text = stock
+                for tag, draw in list(svg.TAGS.items()):
+                    if draw is text:
+                        svg.TAGS[tag] = stock
