@@ -78,7 +78,7 @@ def main() -> None:
 
     captured: dict = {}
     figures.to_svg = to_pdf
-    pdf.html_to_pdf = lambda html, embedded, build_time: captured.setdefault("html", html) and b""
+    pdf.html_to_pdf = lambda html, *_inputs: captured.setdefault("html", html) and b""
     base_url = str(resources.data_dir("templates"))
     cpu = {"figures": 0.0, "weasyprint": 0.0, "overlay": 0.0}
     paths = sys.argv[1:] or sorted(str(p) for p in (ROOT / "scenarios").glob("*.yaml"))
