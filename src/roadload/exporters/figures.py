@@ -605,13 +605,8 @@ def figure_functions() -> dict[str, Callable[[dict], str]]:
 
 
 def draw(job: tuple[str, dict]) -> str:
-    """Draw one job ``(figure name, data)`` to SVG text.
-
-    matplotlib warns (on stderr, which the library does not write to) when its font
-    lacks a character of a label: the SVG names the character all the same, and the
-    PDF, which draws the text with the system's fonts, fails with the character's
-    name if none of them has it (:func:`~roadload.exporters.pdf.render.html_to_pdf`).
-    """
+    """Draw one job ``(figure name, data)`` to SVG text. matplotlib's warning (to stderr)
+    that its font lacks a character is dropped: the PDF names it if no font has it."""
     name, data = job
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", r"Glyph \d+ .* missing from font", UserWarning)

@@ -93,54 +93,18 @@ def text(svg, node, font_size):
     if not _whole_run(svg, node, font_size):
         return stock.text(svg, node, font_size)
 
-    from weasyprint.css.properties import INITIAL_VALUES
     from weasyprint.draw.text import draw_emojis, draw_first_line
     from weasyprint.matrix import Matrix
     from weasyprint.svg.bounding_box import extend_bounding_box
     from weasyprint.svg.utils import size
     from weasyprint.text.line_break import split_first_line
 
-    style = stock.Style()
-    style.update(INITIAL_VALUES)
-    style.font_config = svg.font_config
-    style["font_family"] = [
-        font.strip("\"'") for font in node.get("font-family", "sans-serif").split(",")
-    ]
-    style["font_style"] = node.get("font-style", "normal")
-    style["font_weight"] = node.get("font-weight", 400)
-    style["font_size"] = font_size
-    if node.get("direction") in ("ltr", "rtl"):
-        style["direction"] = node.get("direction")
-    if style["font_weight"] == "normal":
-        style["font_weight"] = 400
-    elif style["font_weight"] == "bold":
-        style["font_weight"] = 700
-    else:
-        try:
-            style["font_weight"] = int(style["font_weight"])
-        except ValueError:
-            style["font_weight"] = 400
-
+    style = _style(stock, svg, node, font_size)
     layout, _, _, width, height, baseline = split_first_line(node.text, style, svg.context, inf, 0)
     x = size(node.attrib["x"], font_size, svg.inner_width) if "x" in node.attrib else None
     y = size(node.attrib["y"], font_size, svg.inner_height) if "y" in node.attrib else None
 
-    ascent, descent = font_size * 0.8, font_size * 0.2
-    y_align = 0
-    display_anchor = node.get("display-anchor")
-    alignment_baseline = node.get("dominant-baseline", node.get("alignment-baseline"))
-    if display_anchor == "middle":
-        y_align = -height / 2
-    elif display_anchor == "top":
-        pass
-    elif display_anchor == "bottom":
-        y_align = -height
-    elif alignment_baseline in ("central", "middle"):
-        y_align = (ascent + descent) / 2 - descent
-    elif alignment_baseline in ("text-before-edge", "before_edge", "top", "hanging", "text-top"):
-        y_align = ascent
-    elif alignment_baseline in ("text-after-edge", "after_edge", "bottom", "text-bottom"):
-        y_align = -descent
+    y_align = _y_align(node, font_size, height)
 
     # the first character's position, as WeasyPrint's loop takes it (a zero x or y
     # does not reset the offset there either)
@@ -171,6 +135,53 @@ def text(svg, node, font_size):
     svg.stream.end_text()
     svg.stream.pop_state()
     draw_emojis(svg.stream, style, x, y, emojis)
+
+
+def _style(stock, svg, node, font_size):
+    """The text's style, as ``weasyprint.svg.text.text`` builds it."""
+    from weasyprint.css.properties import INITIAL_VALUES
+
+    style = stock.Style()
+    style.update(INITIAL_VALUES)
+    style.font_config = svg.font_config
+    style["font_family"] = [
+        font.strip("\"'") for font in node.get("font-family", "sans-serif").split(",")
+    ]
+    style["font_style"] = node.get("font-style", "normal")
+    style["font_weight"] = node.get("font-weight", 400)
+    style["font_size"] = font_size
+    if node.get("direction") in ("ltr", "rtl"):
+        style["direction"] = node.get("direction")
+    if style["font_weight"] == "normal":
+        style["font_weight"] = 400
+    elif style["font_weight"] == "bold":
+        style["font_weight"] = 700
+    else:
+        try:
+            style["font_weight"] = int(style["font_weight"])
+        except ValueError:
+            style["font_weight"] = 400
+    return style
+
+
+def _y_align(node, font_size, height) -> float:
+    """The vertical shift of the text's baseline, as ``weasyprint.svg.text.text`` takes it."""
+    ascent, descent = font_size * 0.8, font_size * 0.2
+    display_anchor = node.get("display-anchor")
+    alignment_baseline = node.get("dominant-baseline", node.get("alignment-baseline"))
+    if display_anchor == "middle":
+        return -height / 2
+    if display_anchor == "top":
+        return 0
+    if display_anchor == "bottom":
+        return -height
+    if alignment_baseline in ("central", "middle"):
+        return (ascent + descent) / 2 - descent
+    if alignment_baseline in ("text-before-edge", "before_edge", "top", "hanging", "text-top"):
+        return ascent
+    if alignment_baseline in ("text-after-edge", "after_edge", "bottom", "text-bottom"):
+        return -descent
+    return 0
 
 
 @contextlib.contextmanager
