@@ -589,6 +589,57 @@ def test_only_the_font_subsetter_notice_passes_and_only_this_threads_records_cou
             "box: install a font that has it (the Noto fonts cover most scripts) or leave it out "
             "of the scenario's names and texts"
         ]
-        assert (logger.level, logger.handlers) == (logging.ERROR, handlers)
+        assert (logger.level, logger.handlers, logger.filters) == (logging.ERROR, handlers, [])
     finally:
+        logger.setLevel(level)
+
+
+def test_problems_are_kept_per_thread_whatever_the_logging_settings(monkeypatch):
+    """Two writes at once, on a logger set to ERROR, with thread ids off in the records:
+    each gets its own problems, warnings below the owner's level reach no handler, the
+    level comes back when the last write ends, and a record whose arguments do not fit
+    its message is still a problem, not an exception inside WeasyPrint."""
+    logger = logging.getLogger("weasyprint")
+    seen: list[str] = []
+
+    class Seen(logging.Handler):
+        def emit(self, record):
+            seen.append(record.getMessage())
+
+    handler = Seen()
+    monkeypatch.setattr(logging, "logThreads", False)
+    level = logger.level
+    logger.setLevel(logging.ERROR)
+    logger.addHandler(handler)
+    layout = pdf_exporter.render._layout_problems
+    try:
+        first, second = layout(), layout()
+        a = first.__enter__()
+        other: list = []
+
+        def write():
+            with layout() as mine:
+                logger.warning("Failed to apply CSS rule in SVG rule: %s", "x")
+                other.extend(mine)
+
+        thread = threading.Thread(target=write)
+        thread.start()
+        thread.join()
+        b = second.__enter__()  # a second write of this thread, inside the first
+        logger.error("Failed to load image at %r: %s", "a.png", "gone")
+        second.__exit__(None, None, None)
+        logger.warning(
+            '.notdef glyph rendered for Unicode string unsupported by fonts: "%s"', "x", "y"
+        )
+        assert logger.level == logging.WARNING  # lowered while a write runs
+        first.__exit__(None, None, None)
+        assert other == ["Failed to apply CSS rule in SVG rule: x"]
+        assert b == ["Failed to load image at 'a.png': gone"]
+        assert a == [
+            ".notdef glyph rendered for Unicode string unsupported by fonts: \"%s\" ('x', 'y')"
+        ]
+        assert seen == ["Failed to load image at 'a.png': gone"]  # the error only
+        assert (logger.level, logger.filters) == (logging.ERROR, [])
+    finally:
+        logger.removeHandler(handler)
         logger.setLevel(level)

@@ -7,6 +7,7 @@ import importlib
 import io
 import re
 import subprocess
+import threading
 
 import pypdf
 import pytest
@@ -62,12 +63,17 @@ def _text(s: str, anchor: str = "start", x: float = 150, extra: str = "") -> str
     )
 
 
-def test_whole_runs_replace_the_text_drawing_only_while_the_block_runs():
+def test_whole_runs_draw_in_this_thread_only_while_the_block_runs():
     assert svg_text.applies(), "the installed WeasyPrint is the one svg_text follows"
-    stock_tags = dict(svg_module.TAGS)
+    seen: list[bool] = []
     with svg_text.whole_runs():
-        with svg_text.whole_runs():  # nested: still in place until the outer block ends
+        with svg_text.whole_runs():  # nested: still on until the outer block ends
             pass
+        assert svg_text.active()
+        other = threading.Thread(target=lambda: seen.append(svg_text.active()))
+        other.start()
+        other.join()
+        # installed once, for good: outside a block svg_text.text hands every node on
         assert svg_module.text is svg_text.text
         assert {t for t, f in svg_module.TAGS.items() if f is svg_text.text} == {
             "a",
@@ -75,17 +81,19 @@ def test_whole_runs_replace_the_text_drawing_only_while_the_block_runs():
             "textPath",
             "tspan",
         }
-    assert svg_module.text is STOCK
-    assert svg_module.TAGS == stock_tags
+    assert seen == [False] and not svg_text.active()
+    with pytest.raises(RuntimeError), svg_text.whole_runs():
+        raise RuntimeError
+    assert not svg_text.active()
 
 
 def test_a_weasyprint_other_than_the_one_followed_draws_its_text_itself(monkeypatch):
-    monkeypatch.setitem(svg_text.WRITTEN_FOR, "weasyprint.svg.text.text", "0" * 16)
+    monkeypatch.setitem(svg_text.WRITTEN_FOR, "weasyprint", "69.0")
     svg_text.applies.cache_clear()
     try:
         with svg_text.whole_runs() as on:
             assert on is False
-            assert svg_module.text is STOCK
+            assert not svg_text.active()
     finally:
         monkeypatch.undo()
         svg_text.applies.cache_clear()
@@ -130,6 +138,17 @@ def _content(data: bytes) -> list[bytes]:
     return [page.get_contents().get_data() for page in pypdf.PdfReader(io.BytesIO(data)).pages]
 
 
+def test_positions_written_as_weasyprint_reads_them(tmp_path):
+    # "10," and "1e1" are 10 to WeasyPrint's reader (which also takes "10-5" for a list)
+    svgs = [_svg(f'<text x="{x}" y="25," font-size="10px">0.5</text>') for x in ("10,", "1e1")]
+    a = _words(tmp_path, _pdf(svgs, runs=False), "chars")
+    b = _words(tmp_path, _pdf(svgs, runs=True), "runs")
+    assert [w[0] for w in b] == ["0.5", "0.5"]
+    for (text, *box_a), (_, *box_b) in zip(a, b, strict=True):
+        assert box_b == pytest.approx(box_a, abs=TOLERANCE_PT), text
+    assert b[0][1] > 5  # not drawn at x = 0
+
+
 def test_text_with_positions_per_character_is_drawn_by_weasyprint_unchanged():
     svgs = [
         _svg(_text("abc", extra=' x="10 20 30"')),  # a list of x: replaces x="150"
@@ -138,6 +157,8 @@ def test_text_with_positions_per_character_is_drawn_by_weasyprint_unchanged():
         _svg('<text x="10" y="25" letter-spacing="2" font-size="10px">abc</text>'),
         _svg('<text x="10" y="25" textLength="80" font-size="10px">abc</text>'),
         _svg('<text x="10" y="25" font-size="10px"></text>'),
+        # a line separator: Pango breaks the run there, and one run would show "ab" only
+        _svg('<text x="10" y="25" font-size="10px">ab&#x2028;cd</text>'),
     ]
     svgs[0] = svgs[0].replace(' x="150"', "", 1)
     assert _content(_pdf(svgs, runs=True)) == _content(_pdf(svgs, runs=False))

@@ -183,20 +183,69 @@ def _image_named(uri: str, html: str) -> str:
     """An image of the HTML by its alt text (a figure's data: URI is its whole SVG)."""
     at = html.find(uri)
     start = html.rfind("<img", 0, at)
-    alt = _ALT.search(html, start, html.find(">", at)) if at >= 0 and start >= 0 else None
+    inside = at >= 0 and start >= 0 and ">" not in html[start:at]
+    alt = _ALT.search(html, start, html.find(">", at)) if inside else None
     return repr(html_lib.unescape(alt[1])) if alt else "(an embedded image)"
 
 
-LAYOUT_NOTICES_OK = frozenset(
-    {
-        # which library subsets the embedded fonts: the pages are the same either way
-        "Using fontTools instead of HarfBuzz-Subset for font",
-    }
+LAYOUT_NOTICES_OK = (
+    # which library subsets the embedded fonts, or that the whole font is embedded
+    # because neither could: the pages are the same either way
+    "Using fontTools instead of HarfBuzz-Subset for font",
+    'Unable to subset "%s" with HarfBuzz',
+    'Unable to subset "%s" with fontTools',
 )
 """The starts of the WeasyPrint warnings that do not fail a PDF. Every other warning or
 error WeasyPrint logs while writing one (an image or figure it could not draw, a file
 it could not attach, a link with no target, a character no font has, a style it
 dropped) means the PDF would not show what the report built, and fails it."""
+
+_LOG_LOCK = threading.Lock()
+
+
+def _problem(record: logging.LogRecord) -> str | None:
+    """What a WeasyPrint record says is wrong with the PDF; None for a notice that passes."""
+    msg = str(record.msg)
+    if record.levelno < logging.WARNING or msg.startswith(LAYOUT_NOTICES_OK):
+        return None
+    args = record.args if isinstance(record.args, tuple) else ()
+    if msg.startswith(".notdef glyph") and len(args) == 2 and isinstance(args[1], int):
+        return (
+            f"no font on this machine has the character {args[0]!r} (U+{args[1]:04X}), which "
+            "would print as a box: install a font that has it (the Noto fonts cover most "
+            "scripts) or leave it out of the scenario's names and texts"
+        )
+    try:
+        return record.getMessage()
+    except Exception:  # arguments that do not fit the message: say what there is
+        return f"{msg} {args!r}"
+
+
+class _Collect(logging.Filter):
+    """The one filter on WeasyPrint's logger while any PDF is written: it keeps each
+    writing thread's problems, and lets a record on to the handlers only at the level
+    the logger's owner had set (the writes may have lowered it to WARNING)."""
+
+    def __init__(self, level: int, own_level: int):
+        super().__init__()
+        self.level = level
+        """The logger's effective level before: below it a record stops at the logger."""
+        self.own_level = own_level
+        """The level set on the logger before (NOTSET: its parent's), restored after."""
+        self.problems: dict[int, list[str]] = {}
+        """The problems of each thread writing a PDF now."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        problems = self.problems.get(threading.get_ident())
+        if problems is not None:
+            problem = _problem(record)
+            if problem is not None:
+                problems.append(problem)
+        return record.levelno >= self.level
+
+
+_COLLECT: list[_Collect] = []
+"""The filter while any PDF is written, with the logger's own level from before."""
 
 
 @contextlib.contextmanager
@@ -205,37 +254,33 @@ def _layout_problems() -> Iterator[list[str]]:
 
     WeasyPrint reports what it cannot draw to its logger and goes on: with no
     handler configured, a figure it failed to paint would leave a blank space in
-    a PDF that looks complete. Its logger is lowered to WARNING for the block if
-    it was set higher, and restored after.
+    a PDF that looks complete. If its logger was set above WARNING it is lowered
+    to WARNING while any block runs (records below the level it had stop at the
+    logger, as before), and restored when the last block ends.
     """
-    problems: list[str] = []
-    thread = threading.get_ident()
-
-    class _Collect(logging.Handler):
-        def emit(self, record: logging.LogRecord) -> None:
-            if record.thread != thread or str(record.msg).startswith(tuple(LAYOUT_NOTICES_OK)):
-                return
-            if str(record.msg).startswith(".notdef glyph") and len(record.args or ()) == 2:
-                char, code = record.args
-                problems.append(
-                    f"no font on this machine has the character {char!r} (U+{code:04X}), which "
-                    "would print as a box: install a font that has it (the Noto fonts cover "
-                    "most scripts) or leave it out of the scenario's names and texts"
-                )
-                return
-            problems.append(record.getMessage())
-
     logger = logging.getLogger("weasyprint")
-    handler = _Collect(logging.WARNING)
-    level = logger.level
-    if logger.getEffectiveLevel() > logging.WARNING:
-        logger.setLevel(logging.WARNING)
-    logger.addHandler(handler)
+    thread = threading.get_ident()
+    with _LOG_LOCK:
+        if not _COLLECT:
+            _COLLECT.append(_Collect(logger.getEffectiveLevel(), logger.level))
+            if logger.getEffectiveLevel() > logging.WARNING:
+                logger.setLevel(logging.WARNING)
+            logger.addFilter(_COLLECT[0])
+        collect = _COLLECT[0]
+        outer = collect.problems.get(thread)
+        problems = collect.problems[thread] = []
     try:
         yield problems
     finally:
-        logger.removeHandler(handler)
-        logger.setLevel(level)
+        with _LOG_LOCK:
+            if outer is None:
+                del collect.problems[thread]
+            else:  # a write inside a write of the same thread: the outer one goes on
+                collect.problems[thread] = outer
+            if not collect.problems:
+                logger.removeFilter(collect)
+                logger.setLevel(collect.own_level)
+                _COLLECT.clear()
 
 
 def _unique_af(document, pdf) -> None:

@@ -7,17 +7,19 @@ text (tick labels, axis labels, annotations, mathtext runs; 16,000 characters
 in the five shipped paper scenarios) has one position per element, and
 painting it was the largest part of WeasyPrint's time. :func:`text` lays such
 an element out once and draws it as one run, which is what a browser does
-with it and what matplotlib measured (with the font's kerning) when it placed
-it; every other element (a list of positions, a rotation, letter spacing,
-``textLength``, a ``textPath``, an empty element) is drawn by WeasyPrint's
-own function, unchanged.
+with it and what matplotlib measured when it placed it: shaped together, the
+characters are kerned, a combining mark sits on its letter, right-to-left text
+reads right to left and a ligature forms, where one at a time they did not.
+Every other element (a list of positions, a rotation, letter spacing,
+``textLength``, a ``textPath``, an empty element, or text that Pango breaks
+into lines, at U+2028 say) is drawn by WeasyPrint's own function, unchanged.
 
-The replacement is installed only while roadload writes a PDF
-(:func:`whole_runs`), and only into the WeasyPrint whose drawing code it was
-written against: :data:`WRITTEN_FOR` holds the SHA-256 of the source of
-``weasyprint.svg.text.text`` and of ``SVG.draw_node`` (which recognises text
-nodes by that function). With any other version WeasyPrint draws the text
-itself, as before: slower, and the same page.
+:func:`whole_runs` turns it on for the blocks in which roadload writes a PDF,
+in the thread that writes it, and only for the WeasyPrint whose drawing code it
+was written against: :data:`WRITTEN_FOR` holds WeasyPrint's version and the
+SHA-256 of the source of ``weasyprint.svg.text.text`` and of ``SVG.draw_node``
+(which recognises text nodes by that function). With any other version
+WeasyPrint draws the text itself, as before: slower, and the same page.
 """
 
 from __future__ import annotations
@@ -32,15 +34,19 @@ from collections.abc import Iterator
 from math import inf
 
 WRITTEN_FOR = {
+    "weasyprint": "70.0",
     "weasyprint.svg.text.text": "67a30c3e181b4a80",
     "weasyprint.svg.SVG.draw_node": "5e24443a435c491e",
 }
-"""The first 16 hex digits of the SHA-256 of the source this module follows (WeasyPrint 70.0)."""
+"""The WeasyPrint this module follows: its version and the first 16 hex digits of the
+SHA-256 of the two functions' source."""
 
 _TAGS = frozenset({"text", "tspan"})
 _PER_CHARACTER = ("dx", "dy", "rotate")
 _LOCK = threading.Lock()
-_installed = 0
+_ON = threading.local()
+"""``depth``: how many :func:`whole_runs` blocks this thread is in."""
+_installed = False
 
 
 def _source_hash(obj) -> str:
@@ -54,6 +60,7 @@ def applies() -> bool:
         svg = importlib.import_module("weasyprint.svg")
         stock = importlib.import_module("weasyprint.svg.text")
         found = {
+            "weasyprint": importlib.import_module("weasyprint").__version__,
             "weasyprint.svg.text.text": _source_hash(stock.text),
             "weasyprint.svg.SVG.draw_node": _source_hash(svg.SVG.draw_node),
         }
@@ -62,10 +69,13 @@ def applies() -> bool:
     return found == WRITTEN_FOR
 
 
-def _one_position(node, name: str) -> bool:
-    """The attribute is absent or holds a single value (not a list, one per character)."""
-    value = node.attrib.get(name)
-    return value is None or len(value.replace(",", " ").split()) <= 1
+def _position(node, name: str, font_size, extent) -> list[float]:
+    """The attribute's values, parsed as ``weasyprint.svg.text.text`` parses them."""
+    from weasyprint.svg.utils import normalize, size
+
+    if name not in node.attrib:
+        return []
+    return [size(v, font_size, extent) for v in normalize(node.attrib[name]).strip().split(" ")]
 
 
 def _whole_run(svg, node, font_size) -> bool:
@@ -74,8 +84,8 @@ def _whole_run(svg, node, font_size) -> bool:
         node.tag in _TAGS
         and bool(node.text)
         and not any(k in node.attrib for k in _PER_CHARACTER)
-        and _one_position(node, "x")
-        and _one_position(node, "y")
+        and len(_position(node, "x", font_size, svg.inner_width)) <= 1
+        and len(_position(node, "y", font_size, svg.inner_height)) <= 1
         and not svg.length(node.get("letter-spacing"), font_size)
         and not svg.length(node.get("textLength"), font_size)
     )
@@ -90,19 +100,22 @@ def text(svg, node, font_size):
     only difference is that the characters are shaped together.
     """
     stock = importlib.import_module("weasyprint.svg.text")
-    if not _whole_run(svg, node, font_size):
+    if not getattr(_ON, "depth", 0) or not _whole_run(svg, node, font_size):
         return stock.text(svg, node, font_size)
 
     from weasyprint.draw.text import draw_emojis, draw_first_line
     from weasyprint.matrix import Matrix
     from weasyprint.svg.bounding_box import extend_bounding_box
-    from weasyprint.svg.utils import size
     from weasyprint.text.line_break import split_first_line
 
     style = _style(stock, svg, node, font_size)
-    layout, _, _, width, height, baseline = split_first_line(node.text, style, svg.context, inf, 0)
-    x = size(node.attrib["x"], font_size, svg.inner_width) if "x" in node.attrib else None
-    y = size(node.attrib["y"], font_size, svg.inner_height) if "y" in node.attrib else None
+    layout, _, resume, width, height, baseline = split_first_line(
+        node.text, style, svg.context, inf, 0
+    )
+    if resume is not None:  # Pango broke the text into lines: one run would show the first
+        return stock.text(svg, node, font_size)
+    x = (_position(node, "x", font_size, svg.inner_width) or [None])[0]
+    y = (_position(node, "y", font_size, svg.inner_height) or [None])[0]
 
     y_align = _y_align(node, font_size, height)
 
@@ -186,32 +199,32 @@ def _y_align(node, font_size, height) -> float:
 
 @contextlib.contextmanager
 def whole_runs() -> Iterator[bool]:
-    """While the block runs, WeasyPrint draws SVG text with :func:`text`; yields whether
-    it does (False with a WeasyPrint other than :data:`WRITTEN_FOR`'s).
+    """While the block runs, this thread's WeasyPrint draws SVG text with :func:`text`;
+    yields whether it does (False with a WeasyPrint other than :data:`WRITTEN_FOR`'s).
 
     ``draw_node`` dispatches on ``TAGS`` and tells text nodes by comparing with the
-    module's ``text``: both are replaced, and restored when the last block ends.
+    module's ``text``: both are replaced once, on the first block, and stay; outside a
+    block, and in every other thread, :func:`text` hands each node to WeasyPrint's
+    own function. Nothing is swapped back and forth while another thread draws.
     """
     global _installed
     if not applies():
         yield False
         return
-    svg = importlib.import_module("weasyprint.svg")
-    stock = importlib.import_module("weasyprint.svg.text").text
     with _LOCK:
-        _installed += 1
-        if _installed == 1:
+        if not _installed:
+            svg = importlib.import_module("weasyprint.svg")
+            stock = importlib.import_module("weasyprint.svg.text").text
+            svg.TAGS.update({tag: text for tag, draw in svg.TAGS.items() if draw is stock})
             svg.text = text
-            for tag, draw in list(svg.TAGS.items()):
-                if draw is stock:
-                    svg.TAGS[tag] = text
+            _installed = True
+    _ON.depth = getattr(_ON, "depth", 0) + 1
     try:
         yield True
     finally:
-        with _LOCK:
-            _installed -= 1
-            if _installed == 0:
-                svg.text = stock
-                for tag, draw in list(svg.TAGS.items()):
-                    if draw is text:
-                        svg.TAGS[tag] = stock
+        _ON.depth -= 1
+
+
+def active() -> bool:
+    """Whether this thread draws SVG text a run at a time now."""
+    return bool(getattr(_ON, "depth", 0))
