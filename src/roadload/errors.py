@@ -8,6 +8,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+UNNAMED_SCENARIO = "<scenario>"
+"""How a message names a scenario that was not read from a file (parsed from text)."""
+
+
+def scenario_place(path: str | Path | None) -> str:
+    """A scenario file as a message names it: its path, or :data:`UNNAMED_SCENARIO`."""
+    return str(path) if path is not None else UNNAMED_SCENARIO
+
 
 class RoadloadError(Exception):
     """Base class of every error roadload raises for bad input."""
@@ -43,7 +51,7 @@ class ScenarioError(InputFileError):
         super().__init__(path, where, message)
 
     def __str__(self) -> str:
-        head = str(self.path) if self.path is not None else "<scenario>"
+        head = scenario_place(self.path)
         lines = [f"{where}: {msg}" if where else msg for where, msg in self.problems]
         if len(lines) == 1:
             return f"{head}: {lines[0]}"

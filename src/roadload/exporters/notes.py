@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import UNNAMED_SCENARIO
 from ..problems import InputWarning, StudyFailure
 from ..run import ScenarioResult
 from ..study_results import StudyResult
@@ -19,7 +20,7 @@ REPORT_BUGS = "this is a bug in roadload: please report it with the scenario fil
 def shown_file(file, scenario_path) -> str:
     """A file as a reader finds it: relative to the scenario's folder when inside it."""
     if file is None:
-        return "<scenario>"
+        return UNNAMED_SCENARIO
     base = Path(scenario_path).parent if scenario_path is not None else Path.cwd()
     try:
         return str(Path(file).resolve().relative_to(base.resolve()))

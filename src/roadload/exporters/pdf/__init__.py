@@ -36,6 +36,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from ...errors import scenario_place
 from ...naming import safe_name
 from ...output import atomic_write_bytes
 from ...run import ScenarioResult
@@ -84,8 +85,7 @@ def build_pdf(
     html = render_html(report)
     t2 = time.perf_counter()
     tell("layout")
-    where = str(result.scenario.path) if result.scenario.path else "<scenario>"
-    pdf = html_to_pdf(html, embedded, context["build_time"], where)
+    pdf = html_to_pdf(html, embedded, context["build_time"], scenario_place(result.scenario.path))
     t3 = time.perf_counter()
     if timings is not None:
         timings.update(figures=t1 - t0, templating=t2 - t1, weasyprint=t3 - t2, total=t3 - t0)

@@ -24,7 +24,7 @@ from pathlib import Path
 import jinja2
 
 from ... import resources
-from ...errors import ExportError
+from ...errors import UNNAMED_SCENARIO, ExportError
 from ...naming import safe_name
 from ...run import ScenarioResult
 from ..tables import csv_text
@@ -138,7 +138,7 @@ def render_html(report: Report) -> str:
 
 
 def html_to_pdf(
-    html: str, embedded: list[Embedded], build_time: datetime, where: str = "<scenario>"
+    html: str, embedded: list[Embedded], build_time: datetime, where: str = UNNAMED_SCENARIO
 ) -> bytes:
     """Lay out the HTML with WeasyPrint and write PDF/A-3b with the files embedded.
 

@@ -78,21 +78,26 @@ def _position(node, name: str, font_size, extent) -> list[float]:
     return [size(v, font_size, extent) for v in normalize(node.attrib[name]).strip().split(" ")]
 
 
-def _whole_run(svg, node, font_size) -> bool:
-    """The element places its characters one after the other from one position."""
-    return (
-        node.tag in _TAGS
-        and bool(node.text)
-        and not any(k in node.attrib for k in _PER_CHARACTER)
-        and len(_position(node, "x", font_size, svg.inner_width)) <= 1
-        and len(_position(node, "y", font_size, svg.inner_height)) <= 1
-        and not svg.length(node.get("letter-spacing"), font_size)
-        and not svg.length(node.get("textLength"), font_size)
-    )
+def _run_start(svg, node, font_size) -> tuple[float | None, float | None] | None:
+    """Where the element's one position puts its first character (x, y; None: from the
+    cursor); None if it places its characters otherwise than one after the other."""
+    if (
+        node.tag not in _TAGS
+        or not node.text
+        or any(k in node.attrib for k in _PER_CHARACTER)
+        or svg.length(node.get("letter-spacing"), font_size)
+        or svg.length(node.get("textLength"), font_size)
+    ):
+        return None
+    x = _position(node, "x", font_size, svg.inner_width)
+    y = _position(node, "y", font_size, svg.inner_height)
+    if len(x) > 1 or len(y) > 1:
+        return None
+    return (x or [None])[0], (y or [None])[0]
 
 
 def text(svg, node, font_size):
-    """Draw a text node: as one run (:func:`_whole_run`), else as WeasyPrint does.
+    """Draw a text node: as one run (:func:`_run_start`), else as WeasyPrint does.
 
     The run's style, position, vertical alignment, bounding box and the cursor
     left for the next node are computed as ``weasyprint.svg.text.text``
@@ -100,7 +105,8 @@ def text(svg, node, font_size):
     only difference is that the characters are shaped together.
     """
     stock = importlib.import_module("weasyprint.svg.text")
-    if not getattr(_ON, "depth", 0) or not _whole_run(svg, node, font_size):
+    start = _run_start(svg, node, font_size) if active() else None
+    if start is None:
         return stock.text(svg, node, font_size)
 
     from weasyprint.draw.text import draw_emojis, draw_first_line
@@ -114,9 +120,7 @@ def text(svg, node, font_size):
     )
     if resume is not None:  # Pango broke the text into lines: one run would show the first
         return stock.text(svg, node, font_size)
-    x = (_position(node, "x", font_size, svg.inner_width) or [None])[0]
-    y = (_position(node, "y", font_size, svg.inner_height) or [None])[0]
-
+    x, y = start
     y_align = _y_align(node, font_size, height)
 
     # the first character's position, as WeasyPrint's loop takes it (a zero x or y

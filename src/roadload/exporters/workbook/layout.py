@@ -10,7 +10,7 @@ import re
 from collections.abc import Sequence
 
 from ...columns import COLUMNS
-from ...errors import ExportError
+from ...errors import ExportError, scenario_place
 from ...models import CONSTANT_PARAMETERS, REPORTED_VEHICLE_PARAMETERS
 
 FIXED_SHEETS = ("Summary", "Parameters", "About", "Studies", "roadload")
@@ -78,7 +78,7 @@ def check_limits(scenario) -> None:
     for cycle in scenario.cycles:
         samples = int(cycle.samples)
         if samples > MAX_CYCLE_SAMPLES:
-            where = str(scenario.path) if getattr(scenario, "path", None) else "<scenario>"
+            where = scenario_place(getattr(scenario, "path", None))
             raise ExportError(
                 f"{where}: cycle {cycle.name!r} has {samples:,} samples, but a workbook sheet "
                 f"holds {SHEET_MAX_ROWS:,} rows, {MAX_CYCLE_SAMPLES:,} samples below its "
