@@ -13,8 +13,9 @@ package:
   figures, in reading order;
 - :mod:`.render`: the embedded files with their roles, jinja2 (autoescape on,
   undefined variables are errors) and WeasyPrint, whose every warning about what
-  it could not draw fails the PDF; :mod:`.svg_text`: the figures' text laid out a
-  run at a time, as one ``<text>`` is, instead of a character at a time;
+  it could not draw fails the PDF; :mod:`.svg_drawing`: the figures' text laid out a
+  run at a time, as one ``<text>`` is, instead of a character at a time, and their
+  paths read in one pass;
 - :mod:`.format`: how numbers, symbols and units are printed.
 
 :func:`build_pdf` times its three steps: the **figures** (:func:`document`

@@ -28,7 +28,7 @@ from ...errors import UNNAMED_SCENARIO, ExportError
 from ...naming import safe_name
 from ...run import ScenarioResult
 from ..tables import csv_text
-from . import svg_text
+from . import svg_drawing
 from .context import AttachmentInfo, Report
 
 PDF_VARIANT = "pdf/a-3b"
@@ -161,7 +161,7 @@ def html_to_pdf(
         for e in embedded
     ]
     doc = weasyprint.HTML(string=html, base_url=str(resources.data_dir("templates")))
-    with _layout_problems() as problems, svg_text.whole_runs():
+    with _layout_problems() as problems, svg_drawing.fast_drawing():
         pdf = doc.write_pdf(pdf_variant=PDF_VARIANT, attachments=files, finisher=_unique_af)
     if problems:
         shown = list(

@@ -1,7 +1,8 @@
-"""WeasyPrint's SVG text, laid out a run at a time where that places the same glyphs.
+"""Two of WeasyPrint's SVG drawing functions, replaced by faster ones where the page comes
+out the same.
 
-WeasyPrint 70 draws every character of an SVG ``<text>`` or ``<tspan>`` as a
-Pango layout of its own (``weasyprint/svg/text.py``), so that each can take
+**Text.** WeasyPrint 70 draws every character of an SVG ``<text>`` or ``<tspan>`` as
+a Pango layout of its own (``weasyprint/svg/text.py``), so that each can take
 its own ``x``, ``y``, ``dx``, ``dy`` or ``rotate`` value. The figures'
 text (tick labels, axis labels, annotations, mathtext runs; 16,000 characters
 in the five shipped paper scenarios) has one position per element, and
@@ -14,12 +15,21 @@ Every other element (a list of positions, a rotation, letter spacing,
 ``textLength``, a ``textPath``, an empty element, or text that Pango breaks
 into lines, at U+2028 say) is drawn by WeasyPrint's own function, unchanged.
 
-:func:`whole_runs` turns it on for the blocks in which roadload writes a PDF,
-in the thread that writes it, and only for the WeasyPrint whose drawing code it
-was written against: :data:`WRITTEN_FOR` holds WeasyPrint's version and the
-SHA-256 of the source of ``weasyprint.svg.text.text`` and of ``SVG.draw_node``
-(which recognises text nodes by that function). With any other version
-WeasyPrint draws the text itself, as before: slower, and the same page.
+**Paths.** WeasyPrint reads a path's ``d`` a coordinate at a time, each as a CSS
+length (``weasyprint/svg/path.py``): 190,000 coordinates in the five shipped
+paper reports. :func:`path` reads the absolute ``M``/``L``/``C``/``Q``/``z``
+commands of plain decimal numbers that matplotlib writes in one pass and makes
+the same calls, with the same numbers, to the PDF stream and to the node's
+vertices (where markers go): the PDF is byte for byte the same. Any other
+``d`` (relative or other commands, implicit repeats, exponents, commas) is
+WeasyPrint's to read.
+
+:func:`fast_drawing` turns both on for the blocks in which roadload writes a PDF,
+in the thread that writes it, and only for the WeasyPrint whose code they were
+written against: :data:`WRITTEN_FOR` holds WeasyPrint's version and the SHA-256
+of the source of the functions replaced and of ``SVG.draw_node`` (which calls
+them and tells text nodes by their function). With any other version
+WeasyPrint draws as before: slower, and the same page.
 """
 
 from __future__ import annotations
@@ -29,23 +39,25 @@ import functools
 import hashlib
 import importlib
 import inspect
+import re
 import threading
 from collections.abc import Iterator
-from math import inf
+from math import atan2, inf, pi
 
 WRITTEN_FOR = {
     "weasyprint": "70.0",
     "weasyprint.svg.text.text": "67a30c3e181b4a80",
+    "weasyprint.svg.path.path": "194cd562b8d98251",
     "weasyprint.svg.SVG.draw_node": "5e24443a435c491e",
 }
 """The WeasyPrint this module follows: its version and the first 16 hex digits of the
-SHA-256 of the two functions' source."""
+SHA-256 of the three functions' source."""
 
 _TAGS = frozenset({"text", "tspan"})
 _PER_CHARACTER = ("dx", "dy", "rotate")
 _LOCK = threading.Lock()
 _ON = threading.local()
-"""``depth``: how many :func:`whole_runs` blocks this thread is in."""
+"""``depth``: how many :func:`fast_drawing` blocks this thread is in."""
 _installed = False
 
 
@@ -55,13 +67,16 @@ def _source_hash(obj) -> str:
 
 @functools.cache
 def applies() -> bool:
-    """Whether the installed WeasyPrint's text drawing is the one :func:`text` follows."""
+    """Whether the installed WeasyPrint's drawing is the one :func:`text` and :func:`path`
+    follow."""
     try:
         svg = importlib.import_module("weasyprint.svg")
         stock = importlib.import_module("weasyprint.svg.text")
+        stock_path = importlib.import_module("weasyprint.svg.path")
         found = {
             "weasyprint": importlib.import_module("weasyprint").__version__,
             "weasyprint.svg.text.text": _source_hash(stock.text),
+            "weasyprint.svg.path.path": _source_hash(stock_path.path),
             "weasyprint.svg.SVG.draw_node": _source_hash(svg.SVG.draw_node),
         }
     except (ImportError, AttributeError, OSError, TypeError):
@@ -201,15 +216,93 @@ def _y_align(node, font_size, height) -> float:
     return 0
 
 
+_ARITY = {"M": 2, "L": 2, "C": 6, "Q": 4, "z": 0}
+_PLAIN_D = re.compile(r"\s*(?:(?:[MLCQz]|-?[0-9]+(?:\.[0-9]+)?)(?:\s+|\Z))*")
+"""A ``d`` of the commands :func:`path` reads and plain decimal numbers, separated by
+whitespace (what matplotlib's SVG backend writes)."""
+
+
+def path_commands(d: str) -> list[tuple[str, list[float]]] | None:
+    """The commands of a path's ``d`` as (letter, numbers), if it has only absolute
+    ``M``/``L``/``C``/``Q``/``z`` commands, each with exactly its own count of plain
+    decimal numbers; else None (WeasyPrint reads it)."""
+    if not _PLAIN_D.fullmatch(d):
+        return None
+    tokens = d.split()
+    out = []
+    i = 0
+    while i < len(tokens):
+        k = _ARITY.get(tokens[i])
+        args = tokens[i + 1 : i + 1 + k] if k is not None else []
+        after = tokens[i + 1 + k] if k is not None and i + 1 + k < len(tokens) else "z"
+        if k is None or len(args) != k or after not in _ARITY or any(a in _ARITY for a in args):
+            return None  # a number first, too few numbers, or an implicit repeat
+        out.append((tokens[i], [float(a) for a in args]))
+        i += 1 + k
+    return out or None
+
+
+def path(svg, node, font_size):
+    """Draw a path node: its :func:`path_commands` as ``weasyprint.svg.path.path`` draws
+    them, the same stream calls with the same numbers and the same vertices; any other
+    ``d`` (or outside :func:`fast_drawing`) by WeasyPrint's own function."""
+    commands = path_commands(node.get("d", "")) if active() else None
+    if commands is None:
+        return importlib.import_module("weasyprint.svg.path").path(svg, node, font_size)
+    stream, vertices = svg.stream, node.vertices
+    current = (0, 0)
+    stream.move_to(*current)
+    last = first = None
+    for letter, a in commands:
+        # where a subpath starts, as WeasyPrint keeps it (for a closing z)
+        if last in (None, "z") and letter != "M":
+            vertices.append(current)
+        if last in (None, "M", "z"):
+            first = None
+        if letter not in ("M", "z") and first is None:
+            first = current
+        if letter == "L":
+            x, y = a
+            angle = atan2(y - current[1], x - current[0])
+            vertices.append((pi - angle, angle))
+            stream.line_to(x, y)
+            current = x, y
+        elif letter == "M":
+            if last and last != "z":
+                vertices.append(None)
+            stream.move_to(*a)
+            current = a[0], a[1]
+        elif letter == "C":
+            x1, y1, x2, y2, x3, y3 = a
+            vertices.append((atan2(y1 - y2, x1 - x2), atan2(y3 - y2, x3 - x2)))
+            stream.curve_to(*a)
+            current = x3, y3
+        elif letter == "Q":  # as a cubic curve, as WeasyPrint draws it
+            (x1, y1), (x2, y2, x3, y3) = current, a
+            q = (x2 * 2 / 3 + x1 / 3, y2 * 2 / 3 + y1 / 3, x2 * 2 / 3 + x3 / 3, y2 * 2 / 3 + y3 / 3)
+            stream.curve_to(*q, x3, y3)
+            vertices.append((0, 0))
+            current = x3, y3
+        elif first:  # z, closing a subpath that drew something
+            vertices.append(None)
+            stream.close()
+            current = first
+        if letter != "z":
+            vertices.append(current)
+        last = letter
+
+
 @contextlib.contextmanager
-def whole_runs() -> Iterator[bool]:
-    """While the block runs, this thread's WeasyPrint draws SVG text with :func:`text`;
-    yields whether it does (False with a WeasyPrint other than :data:`WRITTEN_FOR`'s).
+def fast_drawing() -> Iterator[bool]:
+    """While the block runs, this thread's WeasyPrint draws SVG text with :func:`text`
+    and paths with :func:`path`; yields whether it does (False with a WeasyPrint other
+    than :data:`WRITTEN_FOR`'s).
 
     ``draw_node`` dispatches on ``TAGS`` and tells text nodes by comparing with the
     module's ``text``: both are replaced once, on the first block, and stay; outside a
-    block, and in every other thread, :func:`text` hands each node to WeasyPrint's
-    own function. Nothing is swapped back and forth while another thread draws.
+    block, and in every other thread, :func:`text` and :func:`path` hand each node to
+    WeasyPrint's own functions. Nothing is swapped back and forth while another thread
+    draws.
     """
     global _installed
     if not applies():
@@ -219,7 +312,9 @@ def whole_runs() -> Iterator[bool]:
         if not _installed:
             svg = importlib.import_module("weasyprint.svg")
             stock = importlib.import_module("weasyprint.svg.text").text
-            svg.TAGS.update({tag: text for tag, draw in svg.TAGS.items() if draw is stock})
+            stock_path = importlib.import_module("weasyprint.svg.path").path
+            ours = {stock: text, stock_path: path}
+            svg.TAGS.update({tag: ours[draw] for tag, draw in svg.TAGS.items() if draw in ours})
             svg.text = text
             _installed = True
     _ON.depth = getattr(_ON, "depth", 0) + 1
@@ -230,5 +325,5 @@ def whole_runs() -> Iterator[bool]:
 
 
 def active() -> bool:
-    """Whether this thread draws SVG text a run at a time now."""
+    """Whether this thread draws SVG text and paths with :func:`text` and :func:`path` now."""
     return bool(getattr(_ON, "depth", 0))
