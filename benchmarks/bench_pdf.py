@@ -21,6 +21,7 @@ side with the median of the repeats.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import os
 import resource
@@ -47,6 +48,11 @@ def _child(paths: list[str], workers: int | None) -> None:
     report does; its clock (``time.perf_counter`` as its module sees it) is
     replaced by :func:`_cpu`, so each step is CPU seconds, its figure workers'
     included (they are waited for before the step ends), not wall seconds.
+
+    Where the version has :func:`roadload.formats.settle_process`, the child calls it
+    first, as ``report -j 1`` does; its CPU time (WeasyPrint's import, which the
+    baseline pays in its first PDF's step, and a full collection) is added to the
+    first scenario's ``weasyprint`` step.
     """
     import time
     import types
@@ -59,11 +65,22 @@ def _child(paths: list[str], workers: int | None) -> None:
     pdf.time = types.SimpleNamespace(**{**vars(time), "perf_counter": _cpu})
 
     workers = pdf.WORKERS if workers is None else workers
-    for path in paths:
+    try:
+        settle = importlib.import_module("roadload.formats").settle_process
+    except (ImportError, AttributeError):  # a version from before it
+        settle = None
+    t0 = _cpu()
+    if settle is not None:
+        settle(("pdf",))
+    setup = _cpu() - t0
+    for i, path in enumerate(paths):
         result = roadload.run_scenario(roadload.load_scenario(path))
         context = report_context(result)
         row: dict = {}
         data = pdf.build_pdf(result, context, workers=workers, timings=row)
+        if i == 0:
+            row["weasyprint"] += setup
+            row["total"] += setup
         print(json.dumps({"scenario": result.scenario.id, "size": len(data), **row}), flush=True)
 
 

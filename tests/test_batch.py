@@ -8,6 +8,8 @@ import subprocess
 import sys
 import time
 
+from click.testing import CliRunner
+
 from conftest import SCENARIOS, run, scenario_yaml, tree
 from roadload.batch import BatchOptions, run_batch
 
@@ -327,3 +329,43 @@ def test_a_step_that_cannot_be_written_fails_no_build(tmp_path):
 
     flights._write_step(tmp_path / "gone" / "pdf.step", "pdf", "figures")
     assert not (tmp_path / "gone").exists()
+
+
+def test_settling_a_process_imports_the_exporters_and_freezes_what_lives():
+    """settle_process (the CLI's process at -j 1, every pool worker): WeasyPrint, which
+    the PDF imports only in its last step, is imported, and the objects alive then are
+    out of the collector's full passes. In a process of its own: freezing is for good."""
+    code = (
+        "import gc, signal, sys\n"
+        "from roadload import flights\n"
+        "before = 'weasyprint' in sys.modules, gc.get_freeze_count()\n"
+        "flights._worker_init(('csv', 'pdf'))\n"
+        "print(before, 'weasyprint' in sys.modules, gc.get_freeze_count() > 100_000,\n"
+        "      signal.getsignal(signal.SIGINT) is flights._on_sigint)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["(False,", "0)", "True", "True", "True"]
+
+
+def test_only_the_batchs_own_process_is_settled(tmp_path, monkeypatch):
+    """run_batch settles its process only when told it is the batch's own (the CLI's),
+    and not for a check, which writes nothing: a library's caller keeps its collector."""
+    from roadload import batch
+    from roadload.cli import main
+
+    calls = []
+    monkeypatch.setattr(batch, "settle_process", lambda formats: calls.append(tuple(formats)))
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]"))
+    options = BatchOptions(out=tmp_path / "out", formats=("csv",))
+    assert [o.ok for o in run_batch([path], options, jobs=1)] == [True]
+    assert calls == []
+    assert [o.ok for o in run_batch([path], options, jobs=1, settle=True)] == [True]
+    assert calls == [("csv",)]
+    check = BatchOptions(out=tmp_path / "out", formats=("csv",), check=True)
+    assert [o.ok for o in run_batch([path], check, jobs=1, settle=True)] == [True]
+    assert calls == [("csv",)]
+    args = [str(path), "-o", str(tmp_path / "cli"), "-j", "1", "-f", "csv", "-q"]
+    result = CliRunner().invoke(main, args, catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    assert calls == [("csv",), ("csv",)]

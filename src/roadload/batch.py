@@ -29,7 +29,7 @@ from .batchplan import (
     written,
 )
 from .flights import LocalFlights
-from .formats import in_one_process
+from .formats import in_one_process, settle_process
 from .report import write_report
 from .run import run_scenario
 
@@ -78,6 +78,7 @@ def run_batch(
     jobs: int = 1,
     on_stage: StageCallback | None = None,
     on_done: Callable[[Outcome], None] | None = None,
+    settle: bool = False,
 ) -> Iterator[Outcome]:
     """Process every scenario file; yields the outcomes in the order of ``paths``.
 
@@ -88,7 +89,9 @@ def run_batch(
     scenario starts. Files whose
     scenario ids would write the same folder: the first valid one is run, the
     later ones are refused. Ctrl-C stops the workers (each removes what it was
-    staging) and raises KeyboardInterrupt.
+    staging) and raises KeyboardInterrupt. ``settle``: this process is the batch's
+    own (the CLI's), to be prepared as a pool's workers are
+    (:func:`~roadload.formats.settle_process`) when it writes the reports itself.
     """
     paths = [Path(p) for p in paths]
     one_task = len(paths) <= 1 and len(options.formats) <= 1  # nothing to share out
@@ -100,6 +103,8 @@ def run_batch(
     # -j 1 is one process; a single task at -j N keeps its exporters' own processes (the
     # PDF's figures, a large CSV's tables)
     serial = jobs <= 1 and not options.check
+    if settle and not options.check:
+        settle_process(options.formats)
     with in_one_process(options.formats) if serial else contextlib.nullcontext():
         for i in range(len(paths)):
             if plan.refused(i):

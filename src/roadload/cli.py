@@ -265,7 +265,7 @@ def main(
     try:
         if scheduler is None:
             jobs = jobs or usable_cores()
-            outcomes = run_batch(files, options, jobs, on_stage, progress.finished)
+            outcomes = run_batch(files, options, jobs, on_stage, progress.finished, settle=True)
         else:
             outcomes = cluster.run_on_cluster(
                 scheduler, files, options, on_stage, progress.finished

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from .batchplan import BatchOptions, Outcome, Plan, admit, error_lines, written
 from .errors import RoadloadError
-from .formats import BY_NAME
+from .formats import BY_NAME, settle_process
 from .report import build_files, commit_files, open_report_folder, scenario_context
 from .reportdir import STAGE_PREFIX, ReportFolder
 from .run import run_scenario
@@ -294,8 +294,9 @@ def _on_sigint(_signum, _frame):
         raise KeyboardInterrupt
 
 
-def _worker_init() -> None:
+def _worker_init(formats: tuple[str, ...]) -> None:
     signal.signal(signal.SIGINT, _on_sigint)
+    settle_process(formats)
 
 
 @contextlib.contextmanager
@@ -388,7 +389,10 @@ class LocalFlights(Flights):
 
     def _new_pool(self) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(
-            max_workers=self.jobs, mp_context=self.context, initializer=_worker_init
+            max_workers=self.jobs,
+            mp_context=self.context,
+            initializer=_worker_init,
+            initargs=(tuple(self.options.formats),),
         )
 
     def run(self) -> Iterator[Outcome]:

@@ -9,6 +9,7 @@ cluster read this table.
 from __future__ import annotations
 
 import contextlib
+import gc
 import importlib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -35,6 +36,9 @@ class OutputFormat:
     steps: tuple[str, ...] = ()
     """The steps its writer tells, in order, for progress: a writer with steps takes an
     ``on_step`` callable, called with each as it starts."""
+    imports: tuple[str, ...] = ()
+    """Modules its exporter imports only when it first writes (WeasyPrint, the PDF's last
+    step), which :func:`settle_process` imports before the process writes anything."""
     cost: float = 1.0
     """CPU time relative to the others (on the shipped scenarios: csv 0.02-0.14 s,
     xlsx 1-7 s, PDF 4-11 s): a process pool starts a scenario's costliest format first."""
@@ -80,6 +84,7 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
         heavy=True,
         own_processes=True,
         steps=("figures", "layout"),
+        imports=("weasyprint",),
     ),
 )
 """Every format, in the order a run writes them."""
@@ -103,3 +108,22 @@ def in_one_process(formats) -> Iterator[None]:
     finally:
         for module, workers in zip(modules, saved, strict=True):
             module.WORKERS = workers
+
+
+def settle_process(formats) -> None:
+    """Import what the formats' exporters use, then take every object alive now out of the
+    cyclic garbage collector's full passes (:func:`gc.freeze`), in a process that is
+    about to write reports (the CLI's, a pool's worker): not for a library's caller.
+
+    matplotlib, WeasyPrint, pandas and the fonts they load are objects that live as
+    long as the process, and every full collection walked them all: building the five
+    paper scenarios' PDFs triggers about four a scenario, 2.8 of their 26 CPU seconds
+    (measured with ``gc.callbacks``). Frozen, they are not walked again; they were
+    never garbage, so nothing is kept that would have been freed, and what the reports
+    make and drop is collected as before. Called again, it freezes what is alive then.
+    """
+    for f in formats:
+        for name in (BY_NAME[f].module, *BY_NAME[f].imports):
+            importlib.import_module(name)
+    gc.collect()
+    gc.freeze()
