@@ -341,10 +341,10 @@ def test_settling_a_process_imports_the_exporters_and_freezes_what_lives():
         "before = 'weasyprint' in sys.modules, gc.get_freeze_count()\n"
         "flights._worker_init(('csv', 'pdf'))\n"
         "print(before, 'weasyprint' in sys.modules, gc.get_freeze_count() > 100_000,\n"
-        "      signal.getsignal(signal.SIGINT) is flights._on_sigint)\n"
+        "      signal.getsignal(signal.SIGINT) is flights._on_sigint, gc.get_threshold())\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["(False,", "0)", "True", "True", "True"]
+    assert out.stdout.split() == ["(False,", "0)", "True", "True", "True", "(2000,", "10,", "10)"]
 
 
 def test_only_the_batchs_own_process_is_settled(tmp_path, monkeypatch):
