@@ -29,6 +29,16 @@ def tree(folder: Path) -> dict[str, bytes]:
     }
 
 
+@pytest.fixture(autouse=True)
+def unsettled(monkeypatch):
+    """The CLI run in this process (CliRunner) leaves its collector alone: a settled process
+    stays frozen for good (roadload.heap), and pytest's is every test's. The CLI run as a
+    process settles its own, and tests/test_heap.py and test_batch.py test the settling."""
+    import roadload.batch
+
+    monkeypatch.setattr(roadload.batch, "settle_process", lambda formats: None)
+
+
 @pytest.fixture
 def write(tmp_path):
     """Write a text file under tmp_path and return its path."""

@@ -17,7 +17,7 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "roadload"
 LAYERS: tuple[tuple[str, ...], ...] = (
     # foundations: no roadload imports but each other
     ("version", "units", "errors", "equations", "problems", "naming", "limits"),
-    ("inputs", "output", "resources", "fuels"),
+    ("inputs", "output", "resources", "fuels", "heap"),
     ("yamlio",),
     # the registries
     ("models",),

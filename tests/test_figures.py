@@ -369,10 +369,11 @@ def test_the_pool_draws_what_this_process_draws_and_unfreezes_it(jobs, monkeypat
 
     some = [j for j in jobs if j[0] in ("wheel_force", "phase_bars", "equation")][:4]
     monkeypatch.setattr(figures, "_DRAWN", OrderedDict())  # each call draws every job
+    before = gc.get_freeze_count()
     pooled = figures.draw_all(some, workers=2)
     monkeypatch.setattr(figures, "_DRAWN", OrderedDict())
     assert pooled == figures.draw_all(some, workers=1)
-    assert gc.get_freeze_count() == 0  # this process's collections see everything again
+    assert gc.get_freeze_count() == before == 0  # this process's collections see everything
 
 
 def test_a_figure_drawn_before_in_the_process_is_not_drawn_again(jobs, monkeypatch):

@@ -1,5 +1,6 @@
-"""SVG text laid out a run at a time (roadload.exporters.pdf.svg_drawing) against WeasyPrint's
-own drawing, a character at a time: the same words at the same places, kerned."""
+"""WeasyPrint's SVG drawing as roadload.exporters.pdf.svg_drawing replaces it, against
+WeasyPrint's own: text laid out a run at a time (the same words at the same places,
+kerned), and paths read in one pass (the same calls, numbers and vertices)."""
 
 from __future__ import annotations
 
@@ -229,6 +230,9 @@ def _stock_paths(monkeypatch) -> None:
         ("M 1,2 L 3,4", None),  # commas
         ("M .5 2", None),
         ("M1 2L3 4", None),  # no spaces
+        ("M 1\u00a02 L 3 4", None),  # a Unicode space, which WeasyPrint does not split at
+        ("M 1 2\x0cL 3 4", None),  # a form feed, likewise
+        ("M 1 2\tL 3 4\r\n", [("M", [1, 2]), ("L", [3, 4])]),
     ],
 )
 def test_path_commands_reads_only_what_it_draws_as_weasyprint_would(d, commands):
@@ -307,7 +311,7 @@ def _random_d(rng: random.Random) -> str:
     for _ in range(rng.randint(1, 12)):
         letter = rng.choice("MMLLLLCQzz")
         parts.append(" ".join([letter] + [number() for _ in range(svg_drawing._ARITY[letter])]))
-    return rng.choice([" ", "  ", "\n"]).join(parts) + rng.choice(["", " "])
+    return rng.choice([" ", "  ", "\n", "\t", "\r\n"]).join(parts) + rng.choice(["", " ", "\n"])
 
 
 def test_random_paths_make_the_same_calls_and_vertices_as_weasyprint():
@@ -318,4 +322,5 @@ def test_random_paths_make_the_same_calls_and_vertices_as_weasyprint():
     for _ in range(2000):
         d = _random_d(rng)
         assert svg_drawing.path_commands(d) is not None, d
-        assert _drawn(svg_drawing.path, d) == _drawn(STOCK_PATH, d), d
+        # repr: -0.0 and 0.0 are equal floats, not the same numbers
+        assert repr(_drawn(svg_drawing.path, d)) == repr(_drawn(STOCK_PATH, d)), d

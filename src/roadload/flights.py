@@ -375,8 +375,10 @@ class LocalFlights(Flights):
         )
         ctx = self.context = multiprocessing.get_context(method)
         if method == "forkserver":
-            # the exporters' imports (matplotlib, WeasyPrint: about a second) paid once, in the
-            # server, rather than in every worker it forks
+            # the exporters' imports (matplotlib, xlsxwriter: about a second) paid once, in
+            # the server, rather than in every worker it forks; what an exporter imports only
+            # when it writes (WeasyPrint) each worker imports as it starts (settle_process),
+            # where a library that cannot load fails that format, not the server
             preload = ["roadload.flights"]
             preload += [BY_NAME[f].module for f in options.formats if BY_NAME[f].heavy]
             ctx.set_forkserver_preload(preload)

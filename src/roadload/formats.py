@@ -9,10 +9,11 @@ cluster read this table.
 from __future__ import annotations
 
 import contextlib
-import gc
 import importlib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+
+from . import heap
 
 
 @dataclass(frozen=True)
@@ -111,28 +112,16 @@ def in_one_process(formats) -> Iterator[None]:
 
 
 def settle_process(formats) -> None:
-    """Import what the formats' exporters use, then take every object alive now out of the
-    cyclic garbage collector's passes (:func:`gc.freeze`) and make its youngest passes
-    rarer (:data:`GC_THRESHOLD`), in a process that is about to write reports (the CLI's,
-    a pool's worker): not for a library's caller.
+    """Import what the formats' exporters use, then :func:`roadload.heap.settle` this
+    process (once): for a process that is about to write reports (the CLI's, a pool's
+    worker), not for a library's caller.
 
-    matplotlib, WeasyPrint, pandas and the fonts they load are objects that live as
-    long as the process, and every full collection walked them all: building the five
-    paper scenarios' PDFs triggered 19 of them, 3.0 of 26 CPU seconds (measured with
-    ``gc.callbacks``); frozen, they are not walked again, and they were never garbage,
-    so nothing is kept that would have been freed. What a report builds and drops is
-    collected as before, by passes that are fewer (2,400 -> 800, 19 -> 6 full ones):
-    the collector's time drops to 1.6-1.9 s, and peak memory grows by 7 MiB (254 -> 261
-    MiB). Called again, it freezes what is alive then.
+    An exporter that cannot be imported here (WeasyPrint without Pango, say) is left
+    to fail where it is used, as before: each scenario that asks for its format gets
+    the error, and the other formats are written.
     """
     for f in formats:
         for name in (BY_NAME[f].module, *BY_NAME[f].imports):
-            importlib.import_module(name)
-    gc.collect()
-    gc.freeze()
-    gc.set_threshold(*GC_THRESHOLD)
-
-
-GC_THRESHOLD = (2000, 10, 10)
-"""The collector's thresholds in a process that writes reports: a young pass every 2,000
-allocations net (Python's default: 700), the older ones as by default."""
+            with contextlib.suppress(ImportError, OSError):
+                importlib.import_module(name)
+    heap.settle()

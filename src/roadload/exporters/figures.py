@@ -40,7 +40,6 @@ nothing (:func:`compact_svg`).
 from __future__ import annotations
 
 import functools
-import gc
 import hashlib
 import io
 import pickle
@@ -60,6 +59,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.transforms import blended_transform_factory  # noqa: E402
 
 from ..columns import BY_NAME  # noqa: E402
+from ..heap import frozen_while_forking  # noqa: E402
 from . import text_caches  # noqa: E402, F401 (importing it installs the caches)
 from .svg import compact_svg  # noqa: E402
 from .traces import COLUMN_MM, COLUMNS, decimate, trace  # noqa: E402, F401
@@ -652,14 +652,9 @@ def _draw_forked(jobs, todo: list[int], out: list[str], workers: int) -> None:
     for i in here:
         out[i] = draw(jobs[i])
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        # the workers are forked at the first job; with this process's objects frozen,
-        # their garbage collections skip what they inherit instead of touching (and so
-        # copying) every page of it
-        gc.freeze()
-        try:
+        # the workers are forked at the first job
+        with frozen_while_forking():
             drawn = pool.map(draw, [jobs[i] for i in there], chunksize=1)
-        finally:
-            gc.unfreeze()
         for i, svg in zip(there, drawn, strict=True):
             out[i] = svg
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import gc
 import json
 import math
 import multiprocessing
@@ -14,6 +13,7 @@ import numpy as np
 import orjson
 import pandas as pd
 
+from ..heap import frozen_while_forking
 from ..naming import safe_name
 from ..output import atomic_write_text, staged_file
 from ..run import ScenarioResult
@@ -225,11 +225,8 @@ def _forked_map(function, items, shared: tuple, workers: int):
     _FORKED = shared
     try:
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            gc.freeze()  # the children's collections then skip (and do not copy) our pages
-            try:
+            with frozen_while_forking():
                 yield from pool.map(function, items, chunksize=8 if len(items) > 64 else 1)
-            finally:
-                gc.unfreeze()
     finally:
         _FORKED = ()
 

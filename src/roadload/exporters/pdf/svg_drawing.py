@@ -217,9 +217,10 @@ def _y_align(node, font_size, height) -> float:
 
 
 _ARITY = {"M": 2, "L": 2, "C": 6, "Q": 4, "z": 0}
-_PLAIN_D = re.compile(r"\s*(?:(?:[MLCQz]|-?[0-9]+(?:\.[0-9]+)?)(?:\s+|\Z))*")
+_PLAIN_D = re.compile(r"[ \t\n\r]*(?:(?:[MLCQz]|-?[0-9]+(?:\.[0-9]+)?)(?:[ \t\n\r]+|\Z))*")
 """A ``d`` of the commands :func:`path` reads and plain decimal numbers, separated by
-whitespace (what matplotlib's SVG backend writes)."""
+the whitespace WeasyPrint's reader separates numbers by (space, tab, CR, LF: not a
+Unicode space) (what matplotlib's SVG backend writes)."""
 
 
 def path_commands(d: str) -> list[tuple[str, list[float]]] | None:
