@@ -171,16 +171,22 @@ def test_text_with_positions_per_character_is_drawn_by_weasyprint_unchanged():
     assert _content(_pdf(svgs, runs=True)) == _content(_pdf(svgs, runs=False))
 
 
-def test_the_figures_show_the_same_words_on_the_same_lines(tmp_path):
-    """Every figure kind of the Table 1 report: the words poppler reads, in order, each
-    within 2 pt of where it was drawn a character at a time (the kerning of a long
-    label: "Reference car (Table 1)" is 1.6 pt narrower at 7.5 pt)."""
+@pytest.fixture(scope="module")
+def table1_figures() -> list[str]:
+    """One figure of each kind of the Table 1 report, as SVG."""
     result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "paper_table1.yaml"))
     _, refs = pdf_exporter.document(result, report_context(result))
     kinds: dict = {}
     for ref in refs:
         kinds.setdefault(ref.job[0], ref.job)
-    svgs = [figures.draw(job) for job in kinds.values()]
+    return [figures.draw(job) for job in kinds.values()]
+
+
+def test_the_figures_show_the_same_words_on_the_same_lines(tmp_path, table1_figures):
+    """Every figure kind of the Table 1 report: the words poppler reads, in order, each
+    within 2 pt of where it was drawn a character at a time (the kerning of a long
+    label: "Reference car (Table 1)" is 1.6 pt narrower at 7.5 pt)."""
+    svgs = table1_figures
     a = _words(tmp_path, _pdf(svgs, runs=False), "chars")
     b = _words(tmp_path, _pdf(svgs, runs=True), "runs")
     assert len(a) > 300
@@ -258,16 +264,11 @@ def test_paths_drawn_in_one_pass_give_the_same_pdf_bytes(monkeypatch, markers):
     assert _content(fast) == _content(_pdf(svgs, runs=True))
 
 
-def test_the_figures_paths_give_the_same_pdf_bytes(monkeypatch):
+def test_the_figures_paths_give_the_same_pdf_bytes(monkeypatch, table1_figures):
     """Every figure kind of the Table 1 report, drawn in one PDF: every path the
     figures have is read in one pass (none left to WeasyPrint), and the pages' content
     is byte for byte WeasyPrint's own."""
-    result = roadload.run_scenario(roadload.load_scenario(SCENARIOS / "paper_table1.yaml"))
-    _, refs = pdf_exporter.document(result, report_context(result))
-    kinds: dict = {}
-    for ref in refs:
-        kinds.setdefault(ref.job[0], ref.job)
-    svgs = [figures.draw(job) for job in kinds.values()]
+    svgs = table1_figures
     ds = [d for s in svgs for d in re.findall(r' d="([^"]*)"', s)]
     assert len(ds) > 100 and all(svg_drawing.path_commands(d) for d in ds)
     fast = _pdf(svgs, runs=True)

@@ -233,12 +233,13 @@ def path_commands(d: str) -> list[tuple[str, list[float]]] | None:
     out = []
     i = 0
     while i < len(tokens):
-        k = _ARITY.get(tokens[i])
-        args = tokens[i + 1 : i + 1 + k] if k is not None else []
-        after = tokens[i + 1 + k] if k is not None and i + 1 + k < len(tokens) else "z"
-        if k is None or len(args) != k or after not in _ARITY or any(a in _ARITY for a in args):
-            return None  # a number first, too few numbers, or an implicit repeat
-        out.append((tokens[i], [float(a) for a in args]))
+        letter, k = tokens[i], _ARITY.get(tokens[i])
+        if k is None:
+            return None  # a number where a command is due: first, or an implicit repeat
+        args = tokens[i + 1 : i + 1 + k]
+        if len(args) != k or any(a in _ARITY for a in args):
+            return None  # too few numbers
+        out.append((letter, [float(a) for a in args]))
         i += 1 + k
     return out or None
 
