@@ -11,7 +11,7 @@ from matplotlib.mathtext import MathTextParser
 
 import roadload
 from conftest import SCENARIOS
-from roadload.exporters import figures, text_caches
+from roadload.exporters import equation_drawings, figures, text_caches
 from roadload.exporters import pdf as pdf_exporter
 from roadload.report import report_context
 
@@ -76,10 +76,20 @@ def jobs():
     return [job for name in sorted(by_name) for job in by_name[name][:3]]
 
 
-def test_shared_mathtext_layouts_give_the_bytes_matplotlib_gives(jobs, monkeypatch):
+@pytest.fixture
+def live_equations(monkeypatch):
+    """Every equation drawn in this process, none taken from the shipped drawings: each
+    ``equation_svg.cache_clear()`` then makes the next one be drawn again."""
+    monkeypatch.setattr(equation_drawings, "shipped", dict)
+    equation_drawings.equation_svg.cache_clear()
+    yield
+    equation_drawings.equation_svg.cache_clear()
+
+
+def test_shared_mathtext_layouts_give_the_bytes_matplotlib_gives(jobs, live_equations, monkeypatch):
     shared = [figures.draw(j) for j in jobs]
     again = [figures.draw(j) for j in jobs]  # now every layout comes from the cache
-    figures._equation_svg.cache_clear()
+    equation_drawings.equation_svg.cache_clear()
     monkeypatch.setattr(MathTextParser, "_parse_cached", text_caches.MATPLOTLIB_PARSE)
     own = [figures.draw(j) for j in jobs]
     assert MathTextParser._parse_cached is text_caches.MATPLOTLIB_PARSE
@@ -87,25 +97,16 @@ def test_shared_mathtext_layouts_give_the_bytes_matplotlib_gives(jobs, monkeypat
         assert a == b == c, job[0]
 
 
-def test_shared_text_metrics_give_the_bytes_matplotlib_gives(jobs, monkeypatch):
+def test_shared_text_metrics_give_the_bytes_matplotlib_gives(jobs, live_equations, monkeypatch):
     from matplotlib import text as mtext
 
     shared = [figures.draw(j) for j in jobs]
     assert text_caches._svg_text_metrics.cache_info().hits > 0
-    figures._equation_svg.cache_clear()
+    equation_drawings.equation_svg.cache_clear()
     monkeypatch.setattr(mtext, "_get_text_metrics_function", text_caches.MATPLOTLIB_TEXT_METRICS)
     own = [figures.draw(j) for j in jobs]
     for job, a, b in zip(jobs, shared, own, strict=True):
         assert a == b, job[0]
-
-
-def test_an_equation_is_drawn_once_per_process(jobs):
-    tex = next(data["tex"] for name, data in jobs if name == "equation")
-    figures._equation_svg.cache_clear()
-    first = figures.equation({"tex": tex})
-    assert figures.equation({"tex": tex}) is first
-    assert figures._equation_svg.cache_info().hits == 1
-    assert first == figures._equation_svg.__wrapped__(tex, 11)
 
 
 def test_figures_keep_their_text_as_text(jobs):
@@ -257,14 +258,15 @@ def _unmerged(monkeypatch):
         yield
 
 
-def test_compacted_figures_paint_the_same_elements(jobs, monkeypatch):
+def test_compacted_figures_paint_the_same_elements(jobs, live_equations, monkeypatch):
     """Element by element, strokes left unmerged (the merged strokes are checked pixel by
     pixel in test_merged_strokes_paint_the_same_pixels)."""
     with monkeypatch.context() as m:
         m.setattr(figures, "compact_svg", lambda svg: svg)
-        figures._equation_svg.cache_clear()
+        m.setattr(equation_drawings, "compact_svg", lambda svg: svg)
+        equation_drawings.equation_svg.cache_clear()
         raw = [figures.draw(j) for j in jobs]
-    figures._equation_svg.cache_clear()
+    equation_drawings.equation_svg.cache_clear()
     for job, svg in zip(jobs, raw, strict=True):
         compact = figures.draw(job)
         assert compact == figures.compact_svg(svg)

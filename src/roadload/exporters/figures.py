@@ -18,7 +18,7 @@ fuel_cumulative        Figures 11-12 / A1-A4: cumulative fuel, conventional vs h
 battery_energy         the mild hybrid's battery energy vs time (figures_hybrid.py)
 phase_bars             the summary's per-phase consumption
 study_lines            a study's fuel consumption vs its first column (Figure 20)
-equation               a formula typeset with mathtext (Method section)
+equation               a formula typeset with mathtext (equation_drawings.py)
 =====================  ===========================================================
 
 Axis labels take the symbol and unit of every quantity from
@@ -29,8 +29,8 @@ in the equations too (DejaVu Serif, a system font of the report).
 
 What makes the PDF slow is kept small here, without changing what a reader
 sees: mathtext layouts and text extents are shared by every figure of the
-process (:mod:`roadload.exporters.text_caches`), an equation is drawn once
-per process (:func:`_equation_svg`), a figure is laid out once
+process (:mod:`roadload.exporters.text_caches`), the equations ship drawn
+(:mod:`roadload.exporters.equation_drawings`), a figure is laid out once
 (:func:`to_svg`), a time trace keeps only the points its page can
 show (:func:`decimate`), the white backgrounds, which paint nothing on a
 white page, are left out, and so is what WeasyPrint would walk through for
@@ -213,36 +213,6 @@ def axis_label(column: str, text: str, prefix: str = "") -> str:
 def mpl_text(text: str) -> str:
     """User text (a vehicle name) safe for matplotlib: a ``$`` must not start mathtext."""
     return str(text).replace("$", r"\$")
-
-
-# -- equations -----------------------------------------------------------------
-
-
-@functools.lru_cache(maxsize=256)
-def _equation_svg(tex: str, size: float) -> str:
-    """An equation's SVG, drawn once per process: the same formulas recur in every report.
-
-    Keyed on all that :func:`equation` reads (the LaTeX and the font size);
-    its settings are fixed, so the SVG depends on nothing else.
-    """
-    # glyphs as text (searchable, extractable) in DejaVu Serif, a system font of the
-    # report (.ci/system-deps). Its display variant, which mathtext takes for sized
-    # delimiters and big operators, ships with matplotlib only: the delimiters are
-    # written unsized, and what is left of that variant is named by DejaVu Serif
-    tex = re.sub(r"\\(?:left|right)\s*\.|\\(?:left|right|big|Big|bigg|Bigg)\b\s*", "", tex)
-    with matplotlib.rc_context({**RC, "mathtext.fontset": "dejavuserif", "svg.fonttype": "none"}):
-        fig = Figure(figsize=(6, 1))
-        fig.text(0, 0, "$" + tex + "$", fontsize=size)
-        buf = io.StringIO()
-        fig.savefig(
-            buf,
-            format="svg",
-            bbox_inches="tight",
-            pad_inches=0.02,
-            transparent=True,
-            metadata={"Date": None},
-        )
-        return compact_svg(buf.getvalue().replace("DejaVu Serif Display", "DejaVu Serif"))
 
 
 # -- drawing helpers -----------------------------------------------------------
@@ -571,16 +541,12 @@ def fuel_cumulative(d: dict) -> str:
         return to_svg(fig)
 
 
-def equation(d: dict) -> str:
-    """A formula (mathtext, ``d["tex"]`` without the dollars) as a tight SVG."""
-    return _equation_svg(d["tex"], d.get("size", 11))
-
-
 @functools.cache
 def figure_functions() -> dict[str, Callable[[dict], str]]:
     """Every figure function by name (what a job names); the charts of summary
     figures are in :mod:`roadload.exporters.figures_studies`."""
     from . import figures_studies as charts
+    from .equation_drawings import equation
     from .figures_hybrid import battery_energy
 
     return {
@@ -619,9 +585,10 @@ def draw_all(jobs: Sequence[tuple[str, dict]], workers: int = 1) -> list[str]:
     Worker processes are forked (a forked worker needs no ``__main__`` guard
     in the calling script, and starts in milliseconds); where fork is not
     available the jobs are drawn here, one after the other. The equations
-    are always drawn here, before the workers are forked: their cache
-    (:func:`_equation_svg`) then lasts from one report to the next, and the
-    workers inherit the mathtext parser built for them. The SVG does not
+    are always taken here, before the workers are forked: their cache
+    (:func:`~roadload.exporters.equation_drawings.equation_svg`) then lasts
+    from one report to the next, and an equation that was not shipped drawn
+    is parsed once, not once per worker. The SVG does not
     depend on the process that drew it, so the result is the same either way;
     a job this process drew before (the same name and data) is not drawn again
     (:data:`DRAWN_KEEP`).
