@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 from pathlib import Path
 
 import pytest
@@ -18,6 +19,11 @@ def run(*args):
     from roadload.cli import main
 
     return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+def svg_data_uri(svg: str) -> str:
+    """An SVG as a data: URI, for HTML that WeasyPrint reads without roadload's figures."""
+    return "data:image/svg+xml;base64," + base64.b64encode(svg.encode("utf-8")).decode("ascii")
 
 
 def tree(folder: Path) -> dict[str, bytes]:

@@ -10,7 +10,7 @@ import pytest
 from matplotlib.mathtext import MathTextParser
 
 import roadload
-from conftest import SCENARIOS
+from conftest import SCENARIOS, svg_data_uri
 from roadload.exporters import equation_drawings, figures, text_caches
 from roadload.exporters import pdf as pdf_exporter
 from roadload.report import report_context
@@ -286,9 +286,7 @@ def _pages(tmp_path, name: str, svgs: list[str]) -> list:
     import weasyprint
     from PIL import Image
 
-    from roadload.exporters.pdf import svg_uri
-
-    images = "".join(f'<p><img style="width: 16cm" src="{svg_uri(s)}"></p>' for s in svgs)
+    images = "".join(f'<p><img style="width: 16cm" src="{svg_data_uri(s)}"></p>' for s in svgs)
     pdf = tmp_path / f"{name}.pdf"
     pdf.write_bytes(weasyprint.HTML(string=f"<html><body>{images}</body></html>").write_pdf())
     subprocess.run(["pdftoppm", "-r", "300", "-png", str(pdf), str(tmp_path / name)], check=True)

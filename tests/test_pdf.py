@@ -27,7 +27,7 @@ import pytest
 
 import roadload
 from _problem_scenario import ONLY_FAILING, STALE, problem_result
-from conftest import scenario_yaml
+from conftest import scenario_yaml, svg_data_uri
 from roadload.errors import ExportError
 from roadload.exporters import pdf as pdf_exporter
 from roadload.exporters.pdf import studies as pdf_studies
@@ -552,15 +552,49 @@ def _html_with(body: str) -> str:
     return f'<!DOCTYPE html><html lang="en"><head><title>t</title></head><body>{body}</body></html>'
 
 
+BROKEN_SVG = "<svg xmlns='http://www.w3.org/2000/svg'><path d="
+
+
 def test_a_figure_weasyprint_cannot_draw_fails_the_pdf_by_its_name():
     # WeasyPrint logs a figure it cannot paint and writes the page without it
-    broken = pdf_exporter.render.svg_uri("<svg xmlns='http://www.w3.org/2000/svg'><path d=")
-    html = _html_with(f'<p>text</p><img src="{broken}" alt="Figure 3">')
+    files = pdf_exporter.FigureFiles()
+    good = files.uri(_svg_box())
+    broken = files.uri(BROKEN_SVG)
+    assert (good, broken, files.uri(BROKEN_SVG)) == (
+        "roadload-figure:1.svg",
+        "roadload-figure:2.svg",
+        "roadload-figure:2.svg",  # an SVG shown twice is one file
+    )
+    html = _html_with(f'<img src="{good}" alt="Figure 2"><img src="{broken}" alt="Figure 3">')
     with pytest.raises(ExportError) as exc:
-        pdf_exporter.html_to_pdf(html, [], BUILT)
+        pdf_exporter.html_to_pdf(html, [], BUILT, figures=files.svgs)
     assert str(exc.value) == (
         "<scenario>: the PDF was not written: WeasyPrint could not lay the report out as "
         "built: Failed to load image at 'Figure 3': "
+    )
+
+
+def test_a_figure_the_pdf_was_not_given_fails_it_by_its_name():
+    files = pdf_exporter.FigureFiles()
+    html = _html_with(f'<img src="{files.uri(_svg_box())}" alt="Figure 1">')
+    with pytest.raises(ExportError) as exc:
+        pdf_exporter.html_to_pdf(html, [], BUILT, "x.yaml")  # no figures given
+    assert str(exc.value) == (
+        "x.yaml: the PDF was not written: WeasyPrint could not lay the report out as built: "
+        "Failed to load image at 'Figure 1': ValueError: the report drew no such figure"
+    )
+
+
+def test_a_data_uri_image_weasyprint_cannot_draw_is_named_too():
+    html = _html_with(f'<img src="{svg_data_uri(BROKEN_SVG)}" alt="Figure 4">')
+    with pytest.raises(ExportError, match=r"built: Failed to load image at 'Figure 4': $"):
+        pdf_exporter.html_to_pdf(html, [], BUILT)
+
+
+def _svg_box() -> str:
+    return (
+        "<svg xmlns='http://www.w3.org/2000/svg' width='20pt' height='10pt'>"
+        "<rect width='20' height='10' fill='#1f5fa8'/></svg>"
     )
 
 

@@ -19,10 +19,10 @@ import pytest
 import weasyprint
 
 import roadload
-from conftest import SCENARIOS
+from conftest import SCENARIOS, svg_data_uri
 from roadload.exporters import figures
 from roadload.exporters import pdf as pdf_exporter
-from roadload.exporters.pdf import svg_drawing, svg_uri
+from roadload.exporters.pdf import svg_drawing
 from roadload.report import report_context
 
 svg_module = importlib.import_module("weasyprint.svg")
@@ -38,7 +38,7 @@ _WORD = re.compile(
 
 def _pdf(svgs: list[str], runs: bool) -> bytes:
     """The SVGs one under another at their own size (1 user unit = 1 pt), in a PDF."""
-    images = "".join(f'<p><img src="{svg_uri(s)}"></p>' for s in svgs)
+    images = "".join(f'<p><img src="{svg_data_uri(s)}"></p>' for s in svgs)
     doc = weasyprint.HTML(string=f'<html lang="en"><body style="margin: 0">{images}</body></html>')
     if not runs:
         return doc.write_pdf()

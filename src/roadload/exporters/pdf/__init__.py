@@ -47,11 +47,11 @@ from .numbering import with_uris
 from .render import (
     PDF_VARIANT,
     Embedded,
+    FigureFiles,
     attachments,
     environment,
     html_to_pdf,
     render_html,
-    svg_uri,
 )
 from .sections import document
 
@@ -81,12 +81,14 @@ def build_pdf(
     embedded = attachments(result, context)
     report, refs = document(result, context, [e.info() for e in embedded])
     svgs = figs.draw_all([r.job for r in refs], workers=workers)
-    report = with_uris(report, {id(r): svg_uri(s) for r, s in zip(refs, svgs, strict=True)})
+    files = FigureFiles()
+    report = with_uris(report, {id(r): files.uri(s) for r, s in zip(refs, svgs, strict=True)})
     t1 = time.perf_counter()
     html = render_html(report)
     t2 = time.perf_counter()
     tell("layout")
-    pdf = html_to_pdf(html, embedded, context["build_time"], scenario_place(result.scenario.path))
+    where = scenario_place(result.scenario.path)
+    pdf = html_to_pdf(html, embedded, context["build_time"], where, files.svgs)
     t3 = time.perf_counter()
     if timings is not None:
         timings.update(figures=t1 - t0, templating=t2 - t1, weasyprint=t3 - t2, total=t3 - t0)
@@ -110,6 +112,7 @@ __all__ = [
     "PDF_VARIANT",
     "WORKERS",
     "Embedded",
+    "FigureFiles",
     "attachments",
     "build_pdf",
     "document",

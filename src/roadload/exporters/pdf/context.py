@@ -121,7 +121,7 @@ class Figure:
     job: tuple[str, dict] = doc("(figure name, data) to draw", template=False)
     number: int = doc("its number, in reading order (from :mod:`.numbering`)", default=0)
     anchor: str = doc('the id of the figure element, "fig-3"', default="")
-    uri: str = doc("the drawn SVG as a data: URI", default="")
+    uri: str = doc("the drawn SVG's URI (render.FIGURE_SCHEME)", default="")
 
 
 @dataclass(frozen=True)
@@ -129,7 +129,7 @@ class EquationImage:
     """An equation typeset as an image (not numbered as a figure)."""
 
     job: tuple[str, dict] = doc('("equation", {tex}) to draw', template=False)
-    uri: str = doc("the drawn SVG as a data: URI", default="")
+    uri: str = doc("the drawn SVG's URI (render.FIGURE_SCHEME)", default="")
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,6 @@ the file's position in the list of inputs.
 
 from __future__ import annotations
 
-import base64
 import contextlib
 import functools
 import hashlib
@@ -116,9 +115,48 @@ def attachments(result: ScenarioResult, context: dict) -> list[Embedded]:
     return out
 
 
-def svg_uri(svg: str) -> str:
-    """An SVG as a data: URI."""
-    return "data:image/svg+xml;base64," + base64.b64encode(svg.encode("utf-8")).decode("ascii")
+FIGURE_SCHEME = "roadload-figure:"
+"""The scheme of a figure's URI in the report's HTML: the URI names an SVG that
+:func:`html_to_pdf` is given beside the HTML. The figures went in as ``data:`` URIs
+before, 1.5 MB of base64 in a large report that the HTML parser read character by
+character and urllib decoded again: 0.1 s of CPU a report. The PDF is the same."""
+
+
+class FigureFiles:
+    """A report's figures by URI (:data:`FIGURE_SCHEME`), each SVG once."""
+
+    def __init__(self):
+        self.svgs: dict[str, bytes] = {}
+        """Each URI's SVG, what :func:`html_to_pdf` serves for it."""
+        self._uris: dict[str, str] = {}
+
+    def uri(self, svg: str) -> str:
+        """The URI of ``svg``: the same for equal SVGs (WeasyPrint then reads it once)."""
+        if svg not in self._uris:
+            uri = f"{FIGURE_SCHEME}{len(self._uris) + 1}.svg"
+            self._uris[svg] = uri
+            self.svgs[uri] = svg.encode("utf-8")
+        return self._uris[svg]
+
+
+@functools.cache
+def _fetcher_class() -> type:
+    """WeasyPrint's URL fetcher, serving the figures' URIs from the SVGs given."""
+    from weasyprint.urls import URLFetcher, URLFetcherResponse
+
+    class FigureFetcher(URLFetcher):
+        def __init__(self, svgs: dict[str, bytes]):
+            super().__init__()
+            self.svgs = svgs
+
+        def fetch(self, url, headers=None):
+            if not url.startswith(FIGURE_SCHEME):  # the style sheet, beside the templates
+                return super().fetch(url, headers)
+            if url not in self.svgs:  # WeasyPrint logs it: the PDF fails, naming the image
+                raise ValueError("the report drew no such figure")
+            return URLFetcherResponse(url, self.svgs[url], {"Content-Type": "image/svg+xml"})
+
+    return FigureFetcher
 
 
 @functools.cache
@@ -142,13 +180,18 @@ def render_html(report: Report) -> str:
 
 
 def html_to_pdf(
-    html: str, embedded: list[Embedded], build_time: datetime, where: str = UNNAMED_SCENARIO
+    html: str,
+    embedded: list[Embedded],
+    build_time: datetime,
+    where: str = UNNAMED_SCENARIO,
+    figures: dict[str, bytes] | None = None,
 ) -> bytes:
     """Lay out the HTML with WeasyPrint and write PDF/A-3b with the files embedded.
 
-    Raises :class:`ExportError`, its message starting with ``where`` (the scenario
-    file), if WeasyPrint reports that the PDF would not show what the HTML holds
-    (:data:`LAYOUT_NOTICES_OK` lists what it may report).
+    ``figures``: the SVG of each :data:`FIGURE_SCHEME` URI the HTML shows
+    (:attr:`FigureFiles.svgs`). Raises :class:`ExportError`, its message starting
+    with ``where`` (the scenario file), if WeasyPrint reports that the PDF would not
+    show what the HTML holds (:data:`LAYOUT_NOTICES_OK` lists what it may report).
     """
     import weasyprint
 
@@ -164,12 +207,14 @@ def html_to_pdf(
         )
         for e in embedded
     ]
-    doc = weasyprint.HTML(string=html, base_url=str(resources.data_dir("templates")))
+    fetcher = _fetcher_class()(figures or {})
+    base = str(resources.data_dir("templates"))
+    doc = weasyprint.HTML(string=html, base_url=base, url_fetcher=fetcher)
     with _layout_problems() as problems, svg_drawing.fast_drawing():
         pdf = doc.write_pdf(pdf_variant=PDF_VARIANT, attachments=files, finisher=_unique_af)
     if problems:
         shown = list(
-            dict.fromkeys(_DATA_URI.sub(lambda m: _image_named(m[1], html), p) for p in problems)
+            dict.fromkeys(_IMAGE_URI.sub(lambda m: _image_named(m[1], html), p) for p in problems)
         )
         more = f"; and {len(shown) - 5} more" if len(shown) > 5 else ""
         raise ExportError(
@@ -179,12 +224,12 @@ def html_to_pdf(
     return pdf
 
 
-_DATA_URI = re.compile(r"'?(data:[^\s'\"]+)'?")
+_IMAGE_URI = re.compile(r"'?((?:data|" + FIGURE_SCHEME[:-1] + r"):[^\s'\"]+)'?")
 _ALT = re.compile(r'\balt="([^"]*)"')
 
 
 def _image_named(uri: str, html: str) -> str:
-    """An image of the HTML by its alt text (a figure's data: URI is its whole SVG)."""
+    """An image of the HTML by its alt text, not its URI (a data: URI is a whole SVG)."""
     at = html.find(uri)
     start = html.rfind("<img", 0, at)
     inside = at >= 0 and start >= 0 and ">" not in html[start:at]
