@@ -81,13 +81,13 @@ def _mathtext_fonts() -> list[str] | None:
         with matplotlib.rc_context(settings()):
             fonts = _mathtext.DejaVuSerifFonts(FontProperties(), LoadFlags.NO_HINTING)
             paths = {*fonts.fontmap.values(), *fonts._fallback_font.fontmap.values()}
-    except (ImportError, AttributeError, TypeError):  # another matplotlib: draw
+        own = os.path.realpath(matplotlib.get_data_path())
+        out = set()
+        for p in map(os.path.realpath, map(os.fspath, paths)):
+            where = "matplotlib" if p.startswith(own + os.sep) else "system"
+            out.add(f"{where}/{os.path.basename(p)} {os.path.getsize(p)} B")
+    except (ImportError, AttributeError, TypeError, OSError):  # another matplotlib: draw
         return None
-    own = os.path.realpath(matplotlib.get_data_path())
-    out = set()
-    for p in map(os.path.realpath, map(os.fspath, paths)):
-        where = "matplotlib" if p.startswith(own + os.sep) else "system"
-        out.add(f"{where}/{os.path.basename(p)} {os.path.getsize(p)} B")
     return sorted(out)
 
 
