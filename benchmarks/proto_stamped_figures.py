@@ -25,7 +25,6 @@ WeasyPrint and of the overlay, cumulated over the scenarios as
 
 from __future__ import annotations
 
-import base64
 import io
 import re
 import sys
@@ -47,6 +46,7 @@ def main() -> None:
     import roadload
     from roadload import resources
     from roadload.exporters import figures, pdf
+    from roadload.exporters.pdf import render
     from roadload.report import report_context
 
     plots: list[bytes] = []
@@ -72,13 +72,17 @@ def main() -> None:
         )
 
     def placeholder_id(m: re.Match) -> str:
-        svg = base64.b64decode(m.group(1).split(",", 1)[1]).decode()
+        svg = captured["figures"][m.group(1)].decode()
         k = re.search(r"<desc>plot(\d+)</desc>", svg)
         return f'id="plot{k.group(1)}" src="{m.group(1)}"' if k else m.group(0)
 
+    def capture(html, _embedded, _built, _where, figures_by_uri):
+        captured.update(html=html, figures=figures_by_uri)
+        return b""
+
     captured: dict = {}
     figures.to_svg = to_pdf
-    pdf.html_to_pdf = lambda html, *_inputs: captured.setdefault("html", html) and b""
+    pdf.html_to_pdf = capture
     base_url = str(resources.data_dir("templates"))
     cpu = {"figures": 0.0, "weasyprint": 0.0, "overlay": 0.0}
     paths = sys.argv[1:] or sorted(str(p) for p in (ROOT / "scenarios").glob("*.yaml"))
@@ -88,9 +92,11 @@ def main() -> None:
         t = time.process_time()
         pdf.build_pdf(result, report_context(result), workers=1)
         cpu["figures"] += time.process_time() - t
-        html = re.sub(r'src="(data:image/svg\+xml;base64,[^"]*)"', placeholder_id, captured["html"])
+        uri = re.escape(render.FIGURE_SCHEME) + r'[^"]*'
+        html = re.sub(f'src="({uri})"', placeholder_id, captured["html"])
+        fetcher = render._fetcher_class()(captured["figures"])
         t = time.process_time()
-        doc = weasyprint.HTML(string=html, base_url=base_url).render()
+        doc = weasyprint.HTML(string=html, base_url=base_url, url_fetcher=fetcher).render()
         data = doc.write_pdf(pdf_variant=pdf.PDF_VARIANT)
         cpu["weasyprint"] += time.process_time() - t
         t = time.process_time()

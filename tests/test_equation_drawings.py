@@ -16,12 +16,15 @@ def _file(path=ed.SHIPPED) -> dict:
 @pytest.fixture
 def fresh(monkeypatch):
     """Both caches emptied, before and after: what the test ships is read again."""
-    ed.shipped.cache_clear()
-    ed.equation_svg.cache_clear()
+    _forget()
     yield monkeypatch
     monkeypatch.undo()
-    ed.shipped.cache_clear()
-    ed.equation_svg.cache_clear()
+    _forget()
+
+
+def _forget() -> None:
+    ed._shipped_for.cache_clear()
+    ed._equation_svg.cache_clear()
 
 
 def test_every_equation_a_report_can_print_ships_drawn():
@@ -33,13 +36,14 @@ def test_every_equation_a_report_can_print_ships_drawn():
 
 def test_the_shipped_drawings_are_what_this_matplotlib_draws():
     data, here = _file(), ed.environment()
-    # roadload's own settings changed: the file is stale wherever it is read
-    assert data["environment"]["settings"] == here["settings"], (
+    # roadload's drawing code or settings changed: the file is stale on every machine
+    assert here["code"] is not None
+    assert data["environment"]["code"] == here["code"], (
         "draw them again: python -m roadload.exporters.equation_drawings"
     )
     if data["environment"] != here:
-        # another matplotlib or other fonts: this process draws its equations itself (next
-        # test), the file is not used here, so there is nothing of it to compare
+        # another matplotlib, other fonts or settings: this process draws its equations
+        # itself (next test), the file is not used here, so there is nothing to compare
         pytest.skip(f"drawn in {data['environment']}, this is {here}")
     for d in data["drawings"]:
         assert ed.draw_equation(d["tex"], d["size_pt"]) == d["svg"], d["tex"]
@@ -57,11 +61,34 @@ def test_a_shipped_drawing_is_taken_only_in_the_environment_it_was_drawn_in(tmp_
     fresh.setattr(ed, "SHIPPED", path)
     assert ed.equation({"tex": tex}) == "<svg>shipped</svg>"
 
-    for other in ({"matplotlib": "3.0.0"}, {"fonts": ["system/DejaVuSerif.ttf 1 B"]}):
+    others = [
+        {"code": "0" * 16},
+        {"matplotlib": "3.0.0"},
+        {"freetype": "2.0.0"},
+        {"fonts": ["rm: system/DejaVuSerif.ttf 1 B"]},
+        {"font.family": ["DejaVu Sans"]},
+        {"rc": "0" * 16},
+    ]
+    for other in others:
+        assert set(other) <= set(data["environment"])
         path.write_text(json.dumps({**data, "environment": {**data["environment"], **other}}))
-        ed.shipped.cache_clear()
-        ed.equation_svg.cache_clear()
+        _forget()
         assert ed.equation({"tex": tex}) == live, other
+
+
+def test_a_setting_of_the_process_that_the_drawing_reads_keeps_the_shipped_ones_out(fresh):
+    import matplotlib
+
+    tex = r"R_g = W\,\sin\alpha \approx m\,g\,p"
+    assert tex in ed.printable()
+    shipped = ed.equation({"tex": tex})
+    assert ed.shipped()
+    # a matplotlibrc, a style: the letters of math upright instead of italic
+    with matplotlib.rc_context({"mathtext.default": "regular"}):
+        assert ed.shipped() == {}
+        upright = ed.equation({"tex": tex})
+        assert upright == ed.draw_equation(tex, ed.SIZE_PT) != shipped
+    assert ed.equation({"tex": tex}) == shipped  # the process's own settings again
 
 
 BAD_FILES = [None, "", "{not json", "[]", '{"environment": 1}', '{"drawings": 3}']
@@ -85,5 +112,5 @@ def test_an_equation_is_drawn_once_per_process(fresh):
     tex = ed.printable()[1]
     first = ed.equation({"tex": tex})
     assert ed.equation({"tex": tex}) is first
-    assert ed.equation_svg.cache_info().hits == 1
+    assert ed._equation_svg.cache_info().hits == 1
     assert first == ed.draw_equation(tex, ed.SIZE_PT)

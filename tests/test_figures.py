@@ -79,17 +79,17 @@ def jobs():
 @pytest.fixture
 def live_equations(monkeypatch):
     """Every equation drawn in this process, none taken from the shipped drawings: each
-    ``equation_svg.cache_clear()`` then makes the next one be drawn again."""
+    ``_equation_svg.cache_clear()`` then makes the next one be drawn again."""
     monkeypatch.setattr(equation_drawings, "shipped", dict)
-    equation_drawings.equation_svg.cache_clear()
+    equation_drawings._equation_svg.cache_clear()
     yield
-    equation_drawings.equation_svg.cache_clear()
+    equation_drawings._equation_svg.cache_clear()
 
 
 def test_shared_mathtext_layouts_give_the_bytes_matplotlib_gives(jobs, live_equations, monkeypatch):
     shared = [figures.draw(j) for j in jobs]
     again = [figures.draw(j) for j in jobs]  # now every layout comes from the cache
-    equation_drawings.equation_svg.cache_clear()
+    equation_drawings._equation_svg.cache_clear()
     monkeypatch.setattr(MathTextParser, "_parse_cached", text_caches.MATPLOTLIB_PARSE)
     own = [figures.draw(j) for j in jobs]
     assert MathTextParser._parse_cached is text_caches.MATPLOTLIB_PARSE
@@ -102,7 +102,7 @@ def test_shared_text_metrics_give_the_bytes_matplotlib_gives(jobs, live_equation
 
     shared = [figures.draw(j) for j in jobs]
     assert text_caches._svg_text_metrics.cache_info().hits > 0
-    equation_drawings.equation_svg.cache_clear()
+    equation_drawings._equation_svg.cache_clear()
     monkeypatch.setattr(mtext, "_get_text_metrics_function", text_caches.MATPLOTLIB_TEXT_METRICS)
     own = [figures.draw(j) for j in jobs]
     for job, a, b in zip(jobs, shared, own, strict=True):
@@ -264,9 +264,9 @@ def test_compacted_figures_paint_the_same_elements(jobs, live_equations, monkeyp
     with monkeypatch.context() as m:
         m.setattr(figures, "compact_svg", lambda svg: svg)
         m.setattr(equation_drawings, "compact_svg", lambda svg: svg)
-        equation_drawings.equation_svg.cache_clear()
+        equation_drawings._equation_svg.cache_clear()
         raw = [figures.draw(j) for j in jobs]
-    equation_drawings.equation_svg.cache_clear()
+    equation_drawings._equation_svg.cache_clear()
     for job, svg in zip(jobs, raw, strict=True):
         compact = figures.draw(job)
         assert compact == figures.compact_svg(svg)

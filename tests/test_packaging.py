@@ -1,4 +1,5 @@
-"""The wheel carries the built-in cycles and templates (no checkout needed) and py.typed."""
+"""The wheel carries the built-in cycles and templates (no checkout needed), the equations
+drawn and py.typed."""
 
 from __future__ import annotations
 
@@ -29,6 +30,8 @@ def test_wheel_ships_cycles_and_templates_and_finds_them(tmp_path):
     (wheel,) = tmp_path.glob("roadload-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert "roadload/py.typed" in names  # PEP 561: type checkers read the inline types
+    # without it every process draws the equations again (1 s), and nothing else says so
+    assert "roadload/exporters/equation_drawings.json" in names
     for cycle in (ROOT / "cycles").iterdir():
         assert f"roadload/_data/cycles/{cycle.name}" in names
     for template in (ROOT / "templates").rglob("*"):

@@ -598,9 +598,21 @@ def _svg_box() -> str:
     )
 
 
-def test_a_link_with_no_target_fails_the_pdf():
-    with pytest.raises(ExportError, match=r"built: No anchor #nowhere for internal URI reference$"):
-        pdf_exporter.html_to_pdf(_html_with('<a href="#nowhere">see</a>'), [], BUILT, "x.yaml")
+@pytest.mark.parametrize("anchor", ["nowhere", "metadata:x"])  # not taken for a data: URI
+def test_a_link_with_no_target_fails_the_pdf(anchor):
+    with pytest.raises(ExportError) as exc:
+        pdf_exporter.html_to_pdf(_html_with(f'<a href="#{anchor}">see</a>'), [], BUILT, "x.yaml")
+    assert str(exc.value).endswith(f"built: No anchor #{anchor} for internal URI reference")
+
+
+def test_a_report_fetches_nothing_from_the_network():
+    html = _html_with('<img src="https://example.org/plot.svg" alt="Figure 9">')
+    with pytest.raises(ExportError) as exc:
+        pdf_exporter.html_to_pdf(html, [], BUILT, "x.yaml")
+    assert str(exc.value).endswith(
+        "Failed to load image at 'https://example.org/plot.svg': ValueError: URI uses "
+        "disallowed protocol: https://example.org/plot.svg"
+    )
 
 
 def test_only_the_font_subsetter_notice_passes_and_only_this_threads_records_count():

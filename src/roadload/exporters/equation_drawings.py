@@ -5,15 +5,16 @@ about 40 ms an equation: about 1 s for the equations of a report, paid by
 every process that writes a PDF. The drawings of every equation a report can
 print (:data:`roadload.method.EQUATIONS` and each model's) ship in
 ``equation_drawings.json`` beside this module, with the environment they were
-drawn in: matplotlib's version, the font files its mathtext reads, and a
-digest of the settings of :func:`draw_equation`. A process takes a drawing
+drawn in (:func:`environment`: a digest of roadload's drawing code and
+settings, matplotlib's and FreeType's versions, the font files mathtext reads
+and every matplotlib setting the drawing can read). A process takes a drawing
 from the file only when its own environment is that one; anywhere else, and
 for an equation not in the file, it draws the equation itself. Either way the
 SVG is the same, byte for byte (``tests/test_equation_drawings.py`` draws each
 shipped equation again and compares).
 
-After a change to an equation, to :func:`draw_equation` or to matplotlib,
-draw the file again::
+After a change to an equation or to the drawing's code (``tests/test_equation_drawings.py``
+fails until then), or for another matplotlib, draw the file again::
 
     python -m roadload.exporters.equation_drawings
 """
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import inspect
 import io
 import json
 import os
@@ -30,6 +32,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ft2font
 from matplotlib.figure import Figure
 
 from ..output import atomic_write_text
@@ -71,8 +74,9 @@ def draw_equation(tex: str, size: float) -> str:
 
 
 def _mathtext_fonts() -> list[str] | None:
-    """The font files an equation's mathtext reads (its font set and the fallback), each as
-    ``matplotlib/`` or ``system/``, file name and size; None if matplotlib does not say."""
+    """The font file of each role of an equation's mathtext (its font set, then the
+    fallback's), as ``role: matplotlib/`` or ``system/``, file name and size; None if this
+    matplotlib does not say."""
     try:
         from matplotlib import _mathtext
         from matplotlib.font_manager import FontProperties
@@ -80,53 +84,96 @@ def _mathtext_fonts() -> list[str] | None:
 
         with matplotlib.rc_context(settings()):
             fonts = _mathtext.DejaVuSerifFonts(FontProperties(), LoadFlags.NO_HINTING)
-            paths = {*fonts.fontmap.values(), *fonts._fallback_font.fontmap.values()}
+            roles = [("", fonts.fontmap), ("fallback ", fonts._fallback_font.fontmap)]
         own = os.path.realpath(matplotlib.get_data_path())
         out = set()
-        for p in map(os.path.realpath, map(os.fspath, paths)):
-            where = "matplotlib" if p.startswith(own + os.sep) else "system"
-            out.add(f"{where}/{os.path.basename(p)} {os.path.getsize(p)} B")
-    except (ImportError, AttributeError, TypeError, OSError):  # another matplotlib: draw
+        for prefix, fontmap in roles:
+            for role, font in fontmap.items():
+                path = os.path.realpath(os.fspath(font))
+                where = "matplotlib" if path.startswith(own + os.sep) else "system"
+                name, size = os.path.basename(path), os.path.getsize(path)
+                out.add(f"{prefix}{role}: {where}/{name} {size} B")
+    except (ImportError, AttributeError, TypeError, OSError):  # not a matplotlib this knows
         return None
     return sorted(out)
 
 
+DRAWING_RC = ("figure.", "font.", "mathtext.", "savefig.", "svg.", "text.")
+"""The matplotlib settings an equation's drawing can read, by prefix: each one's value,
+where :func:`settings` leaves it to the process (a ``matplotlibrc``, a style), is part of
+the environment."""
+
+
+def _process_rc() -> tuple[tuple[str, str], ...]:
+    """This process's value of each setting in :data:`DRAWING_RC`, now."""
+    rc = matplotlib.rcParams
+    return tuple(sorted((k, repr(rc[k])) for k in rc if k.startswith(DRAWING_RC)))
+
+
+def _digest(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+
 def environment() -> dict:
-    """What an equation's drawing reads besides its LaTeX and size: the machine's part
-    (matplotlib, the fonts it finds) and roadload's (a digest of the other settings)."""
+    """What an equation's drawing reads besides its LaTeX and size.
+
+    ``code``: roadload's part, the same on every machine (the source of
+    :func:`draw_equation` and of :mod:`roadload.exporters.svg`, and :func:`settings`
+    but the fonts installed); the rest is the machine's: matplotlib and FreeType,
+    the font files, the fonts installed, and every other setting the drawing reads.
+    """
+    from . import svg
+
     rc = settings()
     family = rc.pop("font.family")  # the fonts installed (figures.FALLBACK_FONTS)
-    digest = hashlib.sha256(repr(sorted(rc.items())).encode()).hexdigest()[:16]
+    try:
+        code = inspect.getsource(draw_equation) + inspect.getsource(svg) + repr(sorted(rc.items()))
+    except (OSError, TypeError):  # no source to read: never the drawings' code
+        code = ""
     return {
+        "code": _digest(code) if code else None,
         "matplotlib": matplotlib.__version__,
+        "freetype": getattr(matplotlib.ft2font, "__freetype_version__", None),
         "fonts": _mathtext_fonts(),
         "font.family": family,
-        "settings": digest,
+        "rc": _digest(repr(_process_rc())),
     }
 
 
-@functools.cache
 def shipped() -> dict[tuple[str, float], str]:
     """The shipped drawings by (LaTeX, size), if they were drawn in this environment; else none."""
+    return _shipped_for(_process_rc())
+
+
+@functools.lru_cache(maxsize=4)
+def _shipped_for(_rc: tuple) -> dict[tuple[str, float], str]:
     here = environment()
+    if here["fonts"] is None or here["code"] is None:
+        return {}
     try:
         data = json.loads(SHIPPED.read_text(encoding="utf-8"))
-        if here["fonts"] is None or data["environment"] != here:
+        if data["environment"] != here:
             return {}
-        return {(d["tex"], float(d["size_pt"])): str(d["svg"]) for d in data["drawings"]}
+        out = {(d["tex"], float(d["size_pt"])): d["svg"] for d in data["drawings"]}
     except (OSError, ValueError, LookupError, TypeError):  # no file, or not one this wrote
         return {}
+    return out if all(isinstance(k[0], str) and isinstance(v, str) for k, v in out.items()) else {}
+
+
+def equation_svg(tex: str, size: float) -> str:
+    """An equation's SVG (``tex`` mathtext without the dollars, ``size`` [pt]): shipped, or
+    drawn once per process and setting (the same formulas recur in every report)."""
+    return _equation_svg(tex, float(size), _process_rc())
 
 
 @functools.lru_cache(maxsize=256)
-def equation_svg(tex: str, size: float) -> str:
-    """An equation's SVG: shipped, or drawn once per process (the same formulas recur in
-    every report). Keyed on all that :func:`draw_equation` reads but its fixed settings."""
-    return shipped().get((tex, float(size))) or draw_equation(tex, size)
+def _equation_svg(tex: str, size: float, _rc: tuple) -> str:
+    return shipped().get((tex, size)) or draw_equation(tex, size)
 
 
 def equation(d: dict) -> str:
-    """The figure of a formula (mathtext, ``d["tex"]`` without the dollars) as a tight SVG."""
+    """The figure of a formula as a tight SVG: ``d["tex"]`` mathtext without the dollars,
+    ``d["size"]`` its font size [pt] (default :data:`SIZE_PT`)."""
     return equation_svg(d["tex"], d.get("size", SIZE_PT))
 
 

@@ -146,11 +146,11 @@ def _fetcher_class() -> type:
 
     class FigureFetcher(URLFetcher):
         def __init__(self, svgs: dict[str, bytes]):
-            super().__init__()
+            super().__init__(allowed_protocols=("data", "file"))  # a report needs no network
             self.svgs = svgs
 
         def fetch(self, url, headers=None):
-            if not url.startswith(FIGURE_SCHEME):  # the style sheet, beside the templates
+            if not url.startswith(FIGURE_SCHEME):  # an image the HTML holds as a data: URI
                 return super().fetch(url, headers)
             if url not in self.svgs:  # WeasyPrint logs it: the PDF fails, naming the image
                 raise ValueError("the report drew no such figure")
@@ -224,7 +224,9 @@ def html_to_pdf(
     return pdf
 
 
-_IMAGE_URI = re.compile(r"'?((?:data|" + FIGURE_SCHEME[:-1] + r"):[^\s'\"]+)'?")
+_IMAGE_URI = re.compile(
+    r"'?(?<![\w.+-])((?:data|" + re.escape(FIGURE_SCHEME[:-1]) + r"):[^\s'\"]+)'?"
+)
 _ALT = re.compile(r'\balt="([^"]*)"')
 
 
