@@ -216,6 +216,9 @@ def test_ctrl_c_on_the_client_leaves_no_partial_folder(cluster, tmp_path):
         + ["--scheduler", local.scheduler_address],
         stderr=subprocess.PIPE,
         env={**os.environ, "PYTHONWARNINGS": "ignore"},
+        # Ctrl-C as at a terminal, whatever this process's own SIGINT is: a child started
+        # with SIGINT ignored keeps it ignored (POSIX), and Python then never stops on it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         deadline = time.monotonic() + 30
