@@ -36,6 +36,7 @@ import matplotlib.ft2font
 from matplotlib.figure import Figure
 
 from ..output import atomic_write_text
+from . import svg
 from .figures import RC
 from .svg import compact_svg
 
@@ -114,20 +115,20 @@ def _digest(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
-def environment() -> dict:
-    """What an equation's drawing reads besides its LaTeX and size.
+def environment(rc: tuple | None = None) -> dict:
+    """What an equation's drawing reads besides its LaTeX and size (``rc``: the process's
+    settings, :func:`_process_rc`, if the caller has them).
 
     ``code``: roadload's part, the same on every machine (the source of
     :func:`draw_equation` and of :mod:`roadload.exporters.svg`, and :func:`settings`
     but the fonts installed); the rest is the machine's: matplotlib and FreeType,
     the font files, the fonts installed, and every other setting the drawing reads.
     """
-    from . import svg
-
-    rc = settings()
-    family = rc.pop("font.family")  # the fonts installed (figures.FALLBACK_FONTS)
+    own = settings()
+    family = own.pop("font.family")  # the fonts installed (figures.FALLBACK_FONTS)
     try:
-        code = inspect.getsource(draw_equation) + inspect.getsource(svg) + repr(sorted(rc.items()))
+        source = inspect.getsource(draw_equation) + inspect.getsource(svg)
+        code = source + repr(sorted(own.items()))
     except (OSError, TypeError):  # no source to read: never the drawings' code
         code = ""
     return {
@@ -136,7 +137,7 @@ def environment() -> dict:
         "freetype": getattr(matplotlib.ft2font, "__freetype_version__", None),
         "fonts": _mathtext_fonts(),
         "font.family": family,
-        "rc": _digest(repr(_process_rc())),
+        "rc": _digest(repr(_process_rc() if rc is None else rc)),
     }
 
 
@@ -146,8 +147,8 @@ def shipped() -> dict[tuple[str, float], str]:
 
 
 @functools.lru_cache(maxsize=4)
-def _shipped_for(_rc: tuple) -> dict[tuple[str, float], str]:
-    here = environment()
+def _shipped_for(rc: tuple) -> dict[tuple[str, float], str]:
+    here = environment(rc)
     if here["fonts"] is None or here["code"] is None:
         return {}
     try:
@@ -167,8 +168,8 @@ def equation_svg(tex: str, size: float) -> str:
 
 
 @functools.lru_cache(maxsize=256)
-def _equation_svg(tex: str, size: float, _rc: tuple) -> str:
-    return shipped().get((tex, size)) or draw_equation(tex, size)
+def _equation_svg(tex: str, size: float, rc: tuple) -> str:
+    return _shipped_for(rc).get((tex, size)) or draw_equation(tex, size)
 
 
 def equation(d: dict) -> str:
