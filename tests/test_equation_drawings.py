@@ -108,7 +108,7 @@ def test_without_a_readable_file_every_equation_is_drawn(tmp_path, fresh, text):
 
 
 def test_an_equation_is_drawn_once_per_process(fresh):
-    fresh.setattr(ed, "shipped", dict)
+    fresh.setattr(ed, "_shipped_for", lambda rc: {})
     tex = ed.printable()[1]
     first = ed.equation({"tex": tex})
     assert ed.equation({"tex": tex}) is first

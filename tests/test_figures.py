@@ -80,7 +80,13 @@ def jobs():
 def live_equations(monkeypatch):
     """Every equation drawn in this process, none taken from the shipped drawings: each
     ``_equation_svg.cache_clear()`` then makes the next one be drawn again."""
-    monkeypatch.setattr(equation_drawings, "shipped", dict)
+    looked = []
+    monkeypatch.setattr(equation_drawings, "_shipped_for", lambda rc: looked.append(rc) or {})
+    equation_drawings._equation_svg.cache_clear()
+    # the lookup of a shipped drawing is the patched one: had the patch missed it (as it once
+    # did, when equation_svg stopped calling shipped()), the tests would compare shipped SVG
+    equation_drawings.equation_svg(equation_drawings.printable()[0], equation_drawings.SIZE_PT)
+    assert looked, "live_equations no longer reaches the lookup of the shipped drawings"
     equation_drawings._equation_svg.cache_clear()
     yield
     equation_drawings._equation_svg.cache_clear()
