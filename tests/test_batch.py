@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 
+import pytest
 from click.testing import CliRunner
 
 from conftest import SCENARIOS, run, scenario_yaml, tree
@@ -159,19 +160,28 @@ def test_a_worker_killed_mid_batch_loses_no_scenario(tmp_path, monkeypatch):
         path.write_text(scenario_yaml(cycles="[wltc_class3b]").replace("test", f"s{k}"))
         files.append(path)
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
-    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    # PYTHONFAULTHANDLER: if the batch never ends, SIGABRT makes it print every thread's stack
+    env = {**os.environ, "PYTHONWARNINGS": "ignore", "PYTHONFAULTHANDLER": "1"}
     out = tmp_path / "out"
     proc = subprocess.Popen(
         [sys.executable, "-m", "roadload", *map(str, files), "-o", str(out), "-j", "2"],
         stderr=subprocess.PIPE,
         env=env,
+        start_new_session=True,  # its workers can be ended with it, if it never ends
     )
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and not list(out.glob("*/.roadload-stage-*")):
             time.sleep(0.05)  # a scenario's formats are being built
         os.kill(_pool_workers(proc.pid)[0], signal.SIGKILL)
-        err = proc.communicate(timeout=300)[1].decode()
+        try:
+            err = proc.communicate(timeout=300)[1].decode()
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGABRT)
+            proc.wait(timeout=60)
+            os.killpg(proc.pid, signal.SIGKILL)  # the workers, which hold its stderr open
+            stacks = proc.communicate(timeout=60)[1].decode(errors="replace")
+            pytest.fail(f"the batch still ran 300 s after the kill; where it waited:\n{stacks}")
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -218,6 +228,55 @@ def test_a_pool_that_breaks_between_a_look_and_a_submit_loses_nothing(tmp_path, 
     monkeypatch.setattr(flights.LocalFlights, "_new_pool", breaking_pool)
     (pooled,) = run_batch([path], BatchOptions(out=tmp_path / "j2", formats=formats), jobs=2)
     assert raised and serial.ok and pooled.ok, pooled.lines
+    assert [text for _, text in pooled.lines] == [
+        f"warning: {path}: a worker process of the pool ended (killed, or out of memory?) "
+        "while this scenario was in flight; built again"
+    ]
+    assert tree(tmp_path / "j2" / "test") == tree(tmp_path / "j1" / "test")
+
+
+def test_a_task_a_breaking_pool_leaves_unresolved_runs_again(tmp_path, monkeypatch):
+    """CPython 3.11 marks a pool broken, and fails its pending tasks, without the lock that
+    ``submit`` holds: a task submitted in that instant is left pending for ever (a batch
+    in CI waited 300 s after a worker was killed). Here the pool breaks as the scenario's
+    run is submitted, and its future is never resolved: the batch sees the broken pool,
+    counts the task as lost, and builds the scenario in a new pool, as a serial run."""
+    import threading
+    from concurrent.futures import Future
+
+    from roadload import flights
+
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    path = tmp_path / "one.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]"))
+    formats = ("csv", "xlsx")  # two tasks: one alone is run without a pool
+    (serial,) = run_batch([path], BatchOptions(out=tmp_path / "j1", formats=formats), jobs=1)
+    new_pool, orphaned = flights.LocalFlights._new_pool, []
+
+    def breaking_pool(self):
+        pool = new_pool(self)
+        submit = pool.submit
+
+        def submit_orphaned_once(fn, *args):
+            if fn is flights._run_task and not orphaned:
+                pool._broken = "a child process terminated abruptly"  # what CPython sets
+                orphaned.append(Future())  # pending, and nobody will ever resolve it
+                return orphaned[0]
+            return submit(fn, *args)
+
+        pool.submit = submit_orphaned_once
+        return pool
+
+    monkeypatch.setattr(flights.LocalFlights, "_new_pool", breaking_pool)
+    outcomes = []
+    options = BatchOptions(out=tmp_path / "j2", formats=formats)
+    batch = threading.Thread(target=lambda: outcomes.extend(run_batch([path], options, jobs=2)))
+    batch.daemon = True  # if the batch waits for ever, the test fails instead of hanging
+    batch.start()
+    batch.join(timeout=120)
+    assert not batch.is_alive(), "the batch waits for a task the broken pool never resolves"
+    (pooled,) = outcomes
+    assert orphaned and orphaned[0].cancelled() and serial.ok and pooled.ok, pooled.lines
     assert [text for _, text in pooled.lines] == [
         f"warning: {path}: a worker process of the pool ended (killed, or out of memory?) "
         "while this scenario was in flight; built again"

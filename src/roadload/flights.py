@@ -442,21 +442,34 @@ class LocalFlights(Flights):
         futures = running + [e for f in self.flying.values() for e in f.exports if not e.done()]
         if futures:
             wait(futures, timeout=0.2, return_when=FIRST_COMPLETED)
-        if any(f.lost_tasks() for f in self.flying.values()):
+        if self._pool_broke():
             self._restart()
             return
         for i, flight in self.flying.items():
             if flight.run.done() and not flight.exports and flight.failed is None:
                 self._export(i, flight)
             self._show_formats(i, flight)
-        if any(f.lost_tasks() for f in self.flying.values()):
+        if self._pool_broke():
             self._restart()  # a submit just now found the pool broken (_submit)
+
+    def _pool_broke(self) -> bool:
+        """Whether a worker died: a task was lost with it, or the pool says it is broken.
+        The second alone can be true: a task submitted in the instant the pool breaks can
+        be left neither failed nor run (CPython 3.11's manager thread marks the pool broken
+        and fails its pending tasks without the lock that ``submit`` holds), and a batch
+        whose only task in flight is that one would wait for it for ever (seen in CI: a
+        worker killed mid-batch, the command still running 300 s later). ``_broken`` is the
+        executor's own flag (a message once broken), in every CPython since 3.3."""
+        if any(f.lost_tasks() for f in self.flying.values()):
+            return True
+        return bool(getattr(self.pool, "_broken", False))
 
     def _restart(self) -> None:
         """A worker died (killed, or out of memory) and the pool with it: a new pool, and
         the tasks in flight run again there, once; a scenario in flight at a second death
         is reported by name, not written."""
         self.pool.shutdown(wait=True, cancel_futures=True)
+        self._fail_orphans()
         self.pool = self._new_pool()
         for i, flight in self.flying.items():
             tasks = [flight.run, *flight.exports]
@@ -476,6 +489,14 @@ class LocalFlights(Flights):
                 self.submit(flight)
             else:
                 self._export(i, flight)
+
+    def _fail_orphans(self) -> None:
+        """The tasks the broken pool, now shut down, left unresolved (see :meth:`_pool_broke`)
+        end as its others did: lost with the worker, so that they run again."""
+        for flight in self.flying.values():
+            for task in (flight.run, *flight.exports):
+                if isinstance(task, Future) and not task.done() and not task.cancel():
+                    task.set_exception(BrokenProcessPool("left unresolved by a broken pool"))
 
     RETRIES = 1
     """Runs again of a scenario whose worker died before it was built."""
