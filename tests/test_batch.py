@@ -284,6 +284,52 @@ def test_a_task_a_breaking_pool_leaves_unresolved_runs_again(tmp_path, monkeypat
     assert tree(tmp_path / "j2" / "test") == tree(tmp_path / "j1" / "test")
 
 
+def test_a_run_lost_between_the_look_and_its_export_runs_again(tmp_path, monkeypatch):
+    """A worker that dies after the pool was looked at, while its run was still in flight,
+    ends that run with BrokenProcessPool: it is lost, not exported (a full run once ended
+    with that traceback, exit 1). Here the look misses the death once."""
+    from concurrent.futures import Future
+    from concurrent.futures.process import BrokenProcessPool
+
+    from roadload import flights
+
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    path = tmp_path / "one.yaml"
+    path.write_text(scenario_yaml(cycles="[nedc]"))
+    formats = ("csv", "xlsx")  # two tasks: one alone is run without a pool
+    (serial,) = run_batch([path], BatchOptions(out=tmp_path / "j1", formats=formats), jobs=1)
+    new_pool, lost, looks = flights.LocalFlights._new_pool, [], []
+    pool_broke = flights.LocalFlights._pool_broke
+
+    def losing_pool(self):
+        pool = new_pool(self)
+        submit = pool.submit
+
+        def submit_lost_once(fn, *args):
+            if fn is flights._run_task and not lost:
+                lost.append(Future())
+                lost[0].set_exception(BrokenProcessPool("terminated abruptly"))
+                return lost[0]
+            return submit(fn, *args)
+
+        pool.submit = submit_lost_once
+        return pool
+
+    def late_look(self):  # the first look comes before the death
+        looks.append(None)
+        return len(looks) > 1 and pool_broke(self)
+
+    monkeypatch.setattr(flights.LocalFlights, "_new_pool", losing_pool)
+    monkeypatch.setattr(flights.LocalFlights, "_pool_broke", late_look)
+    (pooled,) = run_batch([path], BatchOptions(out=tmp_path / "j2", formats=formats), jobs=2)
+    assert lost and serial.ok and pooled.ok, pooled.lines
+    assert [text for _, text in pooled.lines] == [
+        f"warning: {path}: a worker process of the pool ended (killed, or out of memory?) "
+        "while this scenario was in flight; built again"
+    ]
+    assert tree(tmp_path / "j2" / "test") == tree(tmp_path / "j1" / "test")
+
+
 def test_a_serial_run_tells_its_stages_studies_included(tmp_path):
     sweep = "studies:\n  - {id: m, kind: sweep, field: mass_kg, values: [1000, 1100]}\n"
     path = tmp_path / "s.yaml"

@@ -446,7 +446,10 @@ class LocalFlights(Flights):
             self._restart()
             return
         for i, flight in self.flying.items():
-            if flight.run.done() and not flight.exports and flight.failed is None:
+            # a run that ended since the look above may have ended with the pool: lost, not
+            # exported (the look below replaces the pool and runs it again)
+            done = flight.run.done() and not _broken(flight.run)
+            if done and not flight.exports and flight.failed is None:
                 self._export(i, flight)
             self._show_formats(i, flight)
         if self._pool_broke():
