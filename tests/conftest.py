@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import signal
 from pathlib import Path
 
 import pytest
@@ -19,6 +20,15 @@ def run(*args):
     from roadload.cli import main
 
     return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+def sigint_at_its_default() -> None:
+    """A ``preexec_fn`` for a command a test interrupts: SIGINT as at a terminal, whatever
+    pytest's process has. A child started with SIGINT ignored keeps it ignored (POSIX),
+    and Python then never stops on it (a full run once saw a Ctrl-C test's command
+    finish and exit 0). Nothing is imported here: the child is a fork of a process with
+    threads (a cluster's event loop), where an import could wait on a lock for ever."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def svg_data_uri(svg: str) -> str:

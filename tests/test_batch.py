@@ -11,7 +11,7 @@ import time
 import pytest
 from click.testing import CliRunner
 
-from conftest import SCENARIOS, run, scenario_yaml, tree
+from conftest import SCENARIOS, run, scenario_yaml, sigint_at_its_default, tree
 from roadload.batch import BatchOptions, run_batch
 
 
@@ -100,6 +100,7 @@ def test_ctrl_c_stops_every_worker_and_leaves_no_partial_file(tmp_path):
         stderr=subprocess.PIPE,
         env=env,
         start_new_session=True,  # its own process group, as a terminal's Ctrl-C reaches
+        preexec_fn=sigint_at_its_default,
     )
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and len(list(out.glob("*/.roadload-stage-*"))) < 2:

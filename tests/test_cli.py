@@ -13,7 +13,7 @@ import pytest
 from click.testing import CliRunner
 
 import roadload
-from conftest import SCENARIOS, scenario_yaml
+from conftest import SCENARIOS, scenario_yaml, sigint_at_its_default
 from roadload.cli import main
 
 
@@ -228,6 +228,7 @@ def test_sigint_to_the_process_exits_130(tmp_path):
         ],
         stderr=subprocess.PIPE,
         env=env,
+        preexec_fn=sigint_at_its_default,
     )
     # wait until it has started writing (its staging folder exists), then interrupt it
     import time

@@ -19,7 +19,7 @@ import distributed  # in the test extra: the cluster tests run in CI, never skip
 import pytest
 
 from _problem_scenario import ONLY_FAILING, problem_text
-from conftest import run, scenario_yaml, tree
+from conftest import run, scenario_yaml, sigint_at_its_default, tree
 from roadload import cluster as cluster_mod
 from roadload.inputs import sha256_of
 from roadload.reportdir import MANIFEST
@@ -216,9 +216,7 @@ def test_ctrl_c_on_the_client_leaves_no_partial_folder(cluster, tmp_path):
         + ["--scheduler", local.scheduler_address],
         stderr=subprocess.PIPE,
         env={**os.environ, "PYTHONWARNINGS": "ignore"},
-        # Ctrl-C as at a terminal, whatever this process's own SIGINT is: a child started
-        # with SIGINT ignored keeps it ignored (POSIX), and Python then never stops on it
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        preexec_fn=sigint_at_its_default,
     )
     try:
         deadline = time.monotonic() + 30
