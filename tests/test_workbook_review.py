@@ -236,3 +236,35 @@ def test_a_mass_given_in_lb_edited_in_its_kg_cell(tmp_path):
     assert [v.mass_kg for v in got.vehicles] == [1600.0, 1600.0]  # the variant gives its own
     want = roadload.parse_scenario(COAST.replace("    mass_kg: 1400\n", "    mass_kg: 1600\n", 1))
     assert roadload.run_scenario(got).summary.equals(roadload.run_scenario(want).summary)
+
+
+def _widths(ws) -> dict[int, float]:
+    """Column index (1-based) -> width, as the file states it (ranges expanded)."""
+    out = {}
+    for dim in ws.column_dimensions.values():
+        if dim.width:
+            for col in range(dim.min, dim.max + 1):
+                out[col] = dim.width
+    return out
+
+
+def test_every_sheet_link_is_shown_whole(tmp_path):
+    """A link's text is cut where the cell to its right is filled: a vehicle x cycle
+    sheet's name (up to 31 characters) must fit its column on Summary and About."""
+    long_id = "coast-heavy-with-a-long-id"
+    book = workbook_of(COAST.replace("id: coast-heavy", f"id: {long_id}"), tmp_path)
+    wb = openpyxl.load_workbook(book)
+    seen = 0
+    for sheet in ("Summary", "About"):
+        ws = wb[sheet]
+        widths = _widths(ws)
+        for row in ws.iter_rows():
+            for c in row:
+                if c.hyperlink is None or c.value == "charts":
+                    continue
+                seen += 1
+                # Excel's width unit is one digit of the default font; the sheet names'
+                # letters are no wider on average, so n characters need n units plus padding
+                assert widths.get(c.column, 8.43) >= len(str(c.value)) + 1, (sheet, c.coordinate)
+    assert seen >= 4  # both sheets list the long id's sheet
+    assert any(long_id in str(c.value) for c in wb["Summary"]["C"] if c.hyperlink)

@@ -13,7 +13,7 @@ from ...run import ScenarioResult
 from .. import notes
 from .formats import Formats, fit_row, print_setup, write_strings
 from .formulas import example_formula
-from .layout import CHART_COL, DATA_FIRST_ROW, VALUE_NOTE, quote_sheet
+from .layout import CHART_COL, DATA_FIRST_ROW, VALUE_NOTE, quote_sheet, text_width
 
 SCENARIO_ID_CELL = "About!$B$3"
 """The scenario id's cell (the first fact, row 3): an input, defined name ``scenario_id``."""
@@ -78,7 +78,9 @@ HOW_TO_USE = (
 
 def write_about(ws, f: Formats, result: ScenarioResult, context: dict, plans, names=None) -> None:
     """Title, facts, inputs, problems, cycle facts, the method, sheets and columns."""
-    for k, width in enumerate(ABOUT_WIDTHS):
+    # the sheet links of the first column are shown whole
+    widths = (text_width([p.sheet for p in plans], ABOUT_WIDTHS[0]), *ABOUT_WIDTHS[1:])
+    for k, width in enumerate(widths):
         ws.set_column(k, k, width)
     # the cycle-facts table runs on past the text columns
     ws.set_column(len(ABOUT_WIDTHS), len(notes.FACT_COLUMNS), FACT_WIDTH)

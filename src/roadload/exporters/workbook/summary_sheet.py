@@ -28,7 +28,7 @@ from ...run import ScenarioResult
 from .combined import write_combined
 from .formats import Formats, cached, print_setup, write_strings
 from .formulas import EMPTY_RANGE, REFERENCE_INPUTS, SUMMARY_FORMULAS, TEMPLATE_FIELD, TEXT_FIELDS
-from .layout import CHART_COL, DATA_FIRST_ROW, quote_sheet
+from .layout import CHART_COL, DATA_FIRST_ROW, quote_sheet, text_width
 from .plan import DataSheet
 from .validation import number_rule
 
@@ -411,8 +411,11 @@ def write_summary(
         [len(LEAD_PHASE) + len(n) for _, n in phase_groups]
         + [len(LEAD) + len(n) for _, n in groups]
     )
-    ws.set_column(0, 1, 16)
-    ws.set_column(2, max(width, chart_col + 5), 12)
+    # the lead columns fit their texts: a link's text is cut where the next cell is filled
+    ws.set_column(0, 0, text_width([p.vehicle_id for p in plans], 16))
+    ws.set_column(1, 1, text_width([p.cycle_name for p in plans], 16))
+    ws.set_column(2, 2, text_width([p.sheet for p in plans], 12))
+    ws.set_column(3, max(width, chart_col + 5), 12)
     ws.freeze_panes(3 + 1 + HEAD_ROWS, 1)
     ws.repeat_rows(4, 3 + HEAD_ROWS)
     # the chart spans about CHART_WIDTH_PX / 89 px columns of width 12
