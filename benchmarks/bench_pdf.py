@@ -15,7 +15,11 @@ engine's run is not counted.
 ``--baseline SRC`` runs the same measurement with another checkout's
 ``src`` folder first on ``PYTHONPATH`` (e.g. a worktree of the starting
 commit), the two interleaved repeat by repeat, and prints both side by
-side with the median of the repeats.
+side with the median of the repeats, then the spread of the ratio from one
+repeat to the next (on a shared machine it is wide: one run's median is not
+the figure). Give the scenarios both versions can read, e.g. the baseline
+checkout's own ``scenarios/*.yaml``: a newer scenario file may use keys an
+older version refuses.
 """
 
 from __future__ import annotations
@@ -91,7 +95,11 @@ def _run(src: Path, paths: list[Path], workers: int | None) -> dict[str, dict]:
     cmd = [sys.executable, __file__, "--child", *map(str, paths)]
     if workers is not None:
         cmd += ["--workers", str(workers)]
-    out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if done.returncode:
+        # the version's own error (a scenario it cannot read, say), not only the exit status
+        sys.exit(f"{src}: the PDF child failed (exit {done.returncode}):\n{done.stderr}")
+    out = done.stdout
     rows = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
     return {r.pop("scenario"): r for r in rows}
 
@@ -118,6 +126,20 @@ def _table(results: dict[str, list[dict[str, dict]]]) -> None:
         if len(labels) == 2:
             cells.append(f"{med[labels[0]][s]['total'] / med[labels[1]][s]['total']:.2f}x")
         print(f"| {s} | " + " | ".join(cells) + " |")
+
+
+def _spread(results: dict[str, list[dict[str, dict]]]) -> None:
+    """The ratio of the two versions' totals repeat by repeat (each pair ran back to back),
+    and pooled over every repeat: how far one run's median can be from the next's."""
+    base, new = (
+        [sum(row["total"] for row in rows.values()) for rows in reps] for reps in results.values()
+    )
+    ratios = sorted(b / n for b, n in zip(base, new, strict=True))
+    print(
+        f"base / new repeat by repeat: min {ratios[0]:.2f}x, median "
+        f"{statistics.median(ratios):.2f}x, max {ratios[-1]:.2f}x; "
+        f"pooled (sum / sum) {sum(base) / sum(new):.2f}x"
+    )
 
 
 def main() -> None:
@@ -148,6 +170,8 @@ def main() -> None:
             print(f"repeat {r + 1} {label}: {total:.1f} CPU s", flush=True)
     print(f"CPU seconds, median of {args.repeat} (figures: matplotlib; templating: jinja2):")
     _table(results)
+    if len(versions) == 2:
+        _spread(results)
     for label, s in sizes.items():
         print(f"{label}: PDF sizes the same every repeat: {len(s) == 1}")
 
