@@ -148,6 +148,34 @@ def test_a_failed_study_on_a_cluster_exits_3_as_a_local_run(cluster, tmp_path):
     assert f"error: {path}: studies[0] (mass-sweep): field: " in remote.stderr
 
 
+def test_a_scenario_on_a_cluster_shows_its_formats_as_they_are_built(cluster, tmp_path):
+    """The progress on a cluster, as a local pool's: after the engine, the formats still
+    being built (the PDF takes seconds; the client looks every 0.5 s)."""
+    from roadload.batch import BatchOptions
+
+    local, _ = cluster
+    (path,) = scenario_files(tmp_path / "in", (1200,), cycles="[nedc]")
+    stages = []
+    outcomes = cluster_mod.run_on_cluster(
+        local.scheduler_address,
+        [path],
+        BatchOptions(out=tmp_path / "out"),
+        on_stage=lambda i, s: stages.append((i, s)),
+    )
+    assert [o.ok for o in outcomes] == [True]
+    assert stages[:2] == [(0, "load"), (0, "engine")], stages
+    shown = [s for _, s in stages[2:]]
+    formats = ("csv", "xlsx", "pdf")
+    # each a list of formats in the batch's order, fewer as they are built
+    assert shown and all(
+        [f for f in formats if f in s.split(", ")] == s.split(", ") for s in shown
+    ), stages
+    assert [len(s.split(", ")) for s in shown] == sorted(
+        (len(s.split(", ")) for s in shown), reverse=True
+    ), stages
+    assert "pdf" in shown[-1], stages
+
+
 def test_the_same_id_twice_on_a_cluster_is_refused_as_in_a_local_run(cluster, tmp_path):
     local, _ = cluster
     first = tmp_path / "a.yaml"

@@ -261,6 +261,8 @@ class ClusterFlights(Flights):
             pass  # nothing finished yet
         except OSError as exc:
             raise self._lost(exc) from None
+        for i, flight in self.flying.items():
+            self._show_formats(i, flight)  # past the engine: the formats still being built
 
     def task_error(self, flight: Flight, fmt: str, exc: BaseException) -> Exception:
         return ClusterError(

@@ -133,6 +133,23 @@ class Flights:
             f"{exc}); not written"
         )
 
+    @staticmethod
+    def _step(flight: Flight, fmt: str) -> str:
+        """What the progress shows of a format still being built: its name, or (where the
+        executor can see it) the step its task is at."""
+        return fmt
+
+    def _show_formats(self, i: int, flight: Flight) -> None:
+        """Tell the progress of the formats still being built, once the run is done and
+        whenever that changed."""
+        if not flight.exports or not flight.run.done():
+            return
+        exports = zip(self.options.formats, flight.exports, strict=True)
+        left = [self._step(flight, fmt) for fmt, export in exports if not export.done()]
+        if left and left != flight.shown:
+            flight.shown = left
+            self.stage(i, ", ".join(left))
+
     # -- the batch -------------------------------------------------------------
 
     def run(self) -> Iterator[Outcome]:
@@ -503,16 +520,6 @@ class LocalFlights(Flights):
 
     RETRIES = 1
     """Runs again of a scenario whose worker died before it was built."""
-
-    def _show_formats(self, i: int, flight: Flight) -> None:
-        """Tell the progress of the formats still being built, when that changed."""
-        if not flight.exports:
-            return
-        exports = zip(self.options.formats, flight.exports, strict=True)
-        left = [self._step(flight, fmt) for fmt, export in exports if not export.done()]
-        if left and left != flight.shown:
-            flight.shown = left
-            self.stage(i, ", ".join(left))
 
     @staticmethod
     def _step(flight: Flight, fmt: str) -> str:
