@@ -128,12 +128,9 @@ def _table(results: dict[str, list[dict[str, dict]]]) -> None:
         print(f"| {s} | " + " | ".join(cells) + " |")
 
 
-def _spread(results: dict[str, list[dict[str, dict]]]) -> None:
+def _spread(base: list[float], new: list[float]) -> None:
     """The ratio of the two versions' totals repeat by repeat (each pair ran back to back),
     and pooled over every repeat: how far one run's median can be from the next's."""
-    base, new = (
-        [sum(row["total"] for row in rows.values()) for rows in reps] for reps in results.values()
-    )
     ratios = sorted(b / n for b, n in zip(base, new, strict=True))
     print(
         f"base / new repeat by repeat: min {ratios[0]:.2f}x, median "
@@ -159,6 +156,7 @@ def main() -> None:
     if args.baseline:
         versions = {"base": args.baseline.resolve(), **versions}
     results: dict[str, list] = {label: [] for label in versions}
+    totals: dict[str, list[float]] = {label: [] for label in versions}
     sizes: dict[str, set] = {label: set() for label in versions}
     for r in range(args.repeat):
         order = list(versions) if r % 2 == 0 else list(reversed(versions))
@@ -167,11 +165,12 @@ def main() -> None:
             results[label].append(rows)
             sizes[label].add(tuple(row["size"] for row in rows.values()))
             total = sum(row["total"] for row in rows.values())
+            totals[label].append(total)
             print(f"repeat {r + 1} {label}: {total:.1f} CPU s", flush=True)
     print(f"CPU seconds, median of {args.repeat} (figures: matplotlib; templating: jinja2):")
     _table(results)
     if len(versions) == 2:
-        _spread(results)
+        _spread(*totals.values())
     for label, s in sizes.items():
         print(f"{label}: PDF sizes the same every repeat: {len(s) == 1}")
 

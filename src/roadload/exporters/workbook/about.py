@@ -11,9 +11,9 @@ from ...method import DISCRETISATION_RULES
 from ...models import MODELS, of_aspect
 from ...run import ScenarioResult
 from .. import notes
-from .formats import Formats, fit_row, print_setup, write_strings
+from .formats import Formats, fit_row, print_setup, text_width, write_strings
 from .formulas import example_formula
-from .layout import CHART_COL, DATA_FIRST_ROW, VALUE_NOTE, quote_sheet, text_width
+from .layout import CHART_COL, DATA_FIRST_ROW, VALUE_NOTE, quote_sheet
 
 SCENARIO_ID_CELL = "About!$B$3"
 """The scenario id's cell (the first fact, row 3): an input, defined name ``scenario_id``."""

@@ -86,6 +86,22 @@ def fit_row(ws, row: int, cells: Sequence[tuple[str, float]]) -> None:
         ws.set_row(row, LINE_HEIGHT_PT * lines)
 
 
+TEXT_WIDTH_MAX = 40
+"""The widest a column is made to fit its texts [characters]: past it, a text is cut."""
+
+
+def text_width(texts, least: float, most: float = TEXT_WIDTH_MAX) -> float:
+    """A column width that shows the longest of ``texts`` whole [characters].
+
+    The inverse of :func:`fit_row`'s estimate, for a text that must not wrap or be
+    cut (a link): Excel's width unit is one digit of the default font, and a text
+    of n characters needs about n + 2 of them (the padding, and letters wider
+    than a digit).
+    """
+    longest = max((len(str(t)) for t in texts), default=0)
+    return float(min(max(least, longest + 2), most))
+
+
 def write_value(ws, row: int, col: int, value) -> None:
     """A table value as its type: boolean, finite number or text; nothing for a missing one."""
     if value is None:

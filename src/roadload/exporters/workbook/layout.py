@@ -92,20 +92,6 @@ def quote_sheet(name: str) -> str:
     return "'" + name.replace("'", "''") + "'"
 
 
-TEXT_WIDTH_MAX = 40
-"""The widest a column is made to fit its texts [characters]: past it, a text is cut."""
-
-
-def text_width(texts, least: float, most: float = TEXT_WIDTH_MAX) -> float:
-    """A column width that shows the longest of ``texts`` whole [characters].
-
-    Excel's width unit is one digit of the default font; a text of n characters
-    needs about n + 2 of them (the padding, and letters wider than a digit).
-    """
-    longest = max((len(str(t)) for t in texts), default=0)
-    return float(min(max(least, longest + 2), most))
-
-
 def sheet_names(pairs: Sequence[tuple[str, str]], taken: Sequence[str] = FIXED_SHEETS) -> list[str]:
     """A valid, unique sheet name for every (vehicle id, cycle name).
 

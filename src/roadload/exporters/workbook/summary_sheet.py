@@ -26,9 +26,9 @@ from ...errors import ExportError
 from ...limits import FIELD_LIMITS
 from ...run import ScenarioResult
 from .combined import write_combined
-from .formats import Formats, cached, print_setup, write_strings
+from .formats import Formats, cached, print_setup, text_width, write_strings
 from .formulas import EMPTY_RANGE, REFERENCE_INPUTS, SUMMARY_FORMULAS, TEMPLATE_FIELD, TEXT_FIELDS
-from .layout import CHART_COL, DATA_FIRST_ROW, quote_sheet, text_width
+from .layout import CHART_COL, DATA_FIRST_ROW, quote_sheet
 from .plan import DataSheet
 from .validation import number_rule
 
