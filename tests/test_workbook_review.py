@@ -268,3 +268,20 @@ def test_every_sheet_link_is_shown_whole(tmp_path):
                 assert widths.get(c.column, 8.43) >= len(str(c.value)) + 1, (sheet, c.coordinate)
     assert seen >= 4  # both sheets list the long id's sheet
     assert any(long_id in str(c.value) for c in wb["Summary"]["C"] if c.hyperlink)
+
+
+def test_the_summary_chart_covers_no_text(tmp_path):
+    """The headline's bar chart sits beside the tables: no text of the rows it spans may
+    run on under it (the sheet's subtitle did, cut at the chart's left edge)."""
+    book = workbook_of(COAST, tmp_path)
+    ws = openpyxl.load_workbook(book)["Summary"]
+    (chart,) = ws._charts
+    first, last, left = chart.anchor._from.row, chart.anchor.to.row, chart.anchor._from.col
+    widths = _widths(ws)
+    for row in ws.iter_rows(min_row=first + 1, max_row=last + 1, max_col=left):
+        for c in row:
+            if not isinstance(c.value, str) or c.alignment.wrap_text:
+                continue
+            # the room to the chart: this column and those between it and the chart
+            room = sum(widths.get(col, 8.43) for col in range(c.column, left + 1))
+            assert len(c.value) <= room, (c.coordinate, c.value)

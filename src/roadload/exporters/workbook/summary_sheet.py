@@ -114,6 +114,10 @@ GROUP_MAX = 7
 HEAD_HEIGHT_PT = 60.0
 """Height of a table's label row: four lines of wrapped label [pt]."""
 CHART_WIDTH_PX = 430
+CHART_ROW = 2
+"""The headline chart's first row: below the title and the subtitle, whose text runs on
+to the right (the tables below it start once it ends, its label row's extra height the
+margin)."""
 HEAD_ROWS = 3
 """Header rows of a table: label [unit], equation, column id."""
 LEAD = (("vehicle", "Vehicle (id)", ""), ("cycle", "Cycle", ""), ("sheet", "Data and charts", ""))
@@ -312,7 +316,7 @@ def _add_chart(wb, ws, first: int, n: int, headline, at_col: int) -> None:
     chart.set_y_axis({"reverse": True})
     chart.set_legend({"position": "bottom"})
     chart.set_size({"width": CHART_WIDTH_PX, "height": _chart_height(n)})
-    ws.insert_chart(1, at_col, chart, {"x_offset": 10, "y_offset": 0})
+    ws.insert_chart(CHART_ROW, at_col, chart, {"x_offset": 10, "y_offset": 0})
 
 
 def _records(result: ScenarioResult, plans: list[DataSheet]):
@@ -369,7 +373,8 @@ def write_summary(
     phase_groups = [(t, n) for t, n in phase_groups if n]
     # lay out every table first: a figure's formula may read one of another table
     # below the headline and its chart (20 px a row)
-    start = max(3 + 1 + HEAD_ROWS + len(records) + 1, 2 + _chart_height(len(records)) // 20 + 1)
+    chart_rows = _chart_height(len(records)) // 20
+    start = max(3 + 1 + HEAD_ROWS + len(records) + 1, CHART_ROW + chart_rows + 1)
     placed, phase_placed = _Placed(), _Placed()
     row = start
     for _, names in groups:
