@@ -170,10 +170,11 @@ def test_a_scenario_on_a_cluster_shows_its_formats_as_they_are_built(cluster, tm
     assert shown and all(
         [f for f in formats if f in s.split(", ")] == s.split(", ") for s in shown
     ), stages
+    # (which format ends last is the scheduler's choice: a fresh clone's run saw the csv
+    # wait behind the workbook and the PDF, so no order is asserted)
     assert [len(s.split(", ")) for s in shown] == sorted(
         (len(s.split(", ")) for s in shown), reverse=True
     ), stages
-    assert "pdf" in shown[-1], stages
 
 
 def test_the_same_id_twice_on_a_cluster_is_refused_as_in_a_local_run(cluster, tmp_path):
